@@ -1,0 +1,10 @@
+"""The one decorator every numba kernel in this package uses.
+
+``cache=True`` writes compiled machine code next to the sources (``__pycache__``), so the
+JIT cost is paid once per machine and not once per process; ``fastmath`` stays off because
+several kernels rely on exact IEEE cancellation behaviour (series near the axis, logarithms
+of small ratios near the singular point).
+"""
+from numba import njit
+
+jit = njit(cache=True, fastmath=False, error_model="numpy")
