@@ -1,0 +1,540 @@
+r"""Stationary settling vesicles: the nonlocal shape equation solved directly.
+
+BRIEF.md section 4.  A stationary axisymmetric vesicle translates rigidly, so its
+traction jump is Df = U t_rig(S) + c n with t_rig the rigid-body traction of its own shape
+(unit velocity, :mod:`tether.rigid`).  The shape, the tension gamma(s), U, c and the total
+meridian length L solve the first-order system of :mod:`tether.shape_equation` with A and
+V fixed.  Discretisation: Gauss-Legendre collocation (:mod:`tether.collocation`) on
+panels of the normalised arclength sigma = s / L, the same panels and nodes on which the
+boundary integral computes t_rig.
+
+Algorithm (one state):
+
+1. inner Newton: for t_rig frozen at the nodes, solve the collocation equations and the
+   11 boundary conditions (sparse LU, complex-step Jacobian);
+2. outer iteration on the traction: t <- t_rig(shape(t)), accelerated by Anderson mixing
+   (type II, memory ``anderson``), until the relative change of t and of the state is
+   below ``tol``;
+3. mesh adaptation: panels whose Legendre tails of psi, H or gamma exceed ``mesh_tol`` are
+   split, pairs of over-resolved panels are merged, and 1-2 are repeated.
+
+Convergence is then checked independently of the solver's own equations: the membrane
+force of the final shape is recomputed by spectral differentiation of r(s), z(s)
+(:mod:`tether.membrane`), Df = -f_m + Bo z n is built, and the single layer applied to it
+must return U e_z on S (``residual`` = max |S Df - U e_z| / |U|).  The force balance
+U = -Bo V / D against the boundary-integral drag D is a second check
+(``force_balance_error``).
+
+Units: BRIEF.md (R0 = 1, kappa = eta = 1).  Excess area Delta: A = 4 pi + Delta, V = 4 pi/3.
+"""
+import logging
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.optimize import brentq
+
+from . import shape_equation as se
+from .collocation import Layout, Mesh, collocation_jacobian, collocation_residual
+from .membrane import traction_jump
+from .meridian import Meridian
+from .quadrature import barycentric_weights, gauss_legendre, legendre_coefficients
+from .rigid import ResistanceOperator, rigid_traction
+
+log = logging.getLogger("tether.steady")
+
+VOLUME = 4.0 * np.pi / 3.0
+
+
+class ConvergenceError(RuntimeError):
+    """The stationary solver did not converge; the message says where and why."""
+
+
+class ResolutionError(RuntimeError):
+    """The shape needs more panels than allowed (a tether too thin for the settings)."""
+
+
+@dataclass
+class SteadySettings:
+    n: int = 16                 # Gauss-Legendre nodes per panel
+    initial_panels: int = 12    # panels of the first (Bo = 0) mesh
+    max_panels: int = 240       # refuse to refine beyond this
+    max_panel_length: float = 0.125   # in sigma = s / L
+    mesh_tol: float = 1e-9      # Legendre tail of psi, H, gamma relative to their range
+    tol: float = 1e-10          # outer iteration: relative change of traction and state
+    newton_tol: float = 1e-12   # inner Newton: max |dX| relative to the state scale
+    max_outer: int = 80
+    max_newton: int = 30
+    anderson: int = 6
+
+
+@dataclass
+class SteadyState:
+    """A stationary state on its collocation mesh (and its rigid-body traction)."""
+
+    delta: float
+    bond: float
+    breaks: np.ndarray
+    n: int
+    X: np.ndarray               # collocation unknowns (see tether.collocation.Layout)
+    t_n: np.ndarray             # rigid traction . n at the nodes (panels, n)
+    t_tau: np.ndarray           # rigid traction . tau
+    drag: float = np.nan
+    info: dict = field(default_factory=dict)
+
+    @property
+    def mesh(self):
+        return Mesh(self.breaks, self.n)
+
+    @property
+    def layout(self):
+        return Layout(self.mesh, se.N_COMP, se.N_PARAM)
+
+    def split(self):
+        return self.layout.split(self.X)
+
+    @property
+    def ends(self):
+        return self.split()[0]
+
+    @property
+    def nodes(self):
+        return self.split()[1]
+
+    @property
+    def params(self):
+        return self.split()[2]
+
+    @property
+    def velocity(self):
+        return float(self.params[se.P_U])
+
+    @property
+    def length(self):
+        return float(self.params[se.P_LEN])
+
+    @property
+    def pressure(self):
+        return float(self.params[se.P_C])
+
+    @property
+    def area(self):
+        return 4.0 * np.pi + self.delta
+
+    def meridian(self):
+        return state_meridian(self.mesh, self.X)
+
+    def arclength(self):
+        """Arclength s of the nodes from the front pole (panels, n)."""
+        return self.mesh.nodes * self.length
+
+
+def state_meridian(mesh, X):
+    """The meridian (for the boundary integral) of a collocation state."""
+    lay = Layout(mesh, se.N_COMP, se.N_PARAM)
+    _, nodes, p = lay.split(X)
+    half = 0.5 * mesh.h[:, None] * p[se.P_LEN]
+    psi = nodes[..., se.PSI]
+    return Meridian(r=nodes[..., se.R].copy(), z=nodes[..., se.Z].copy(),
+                    dr=half * np.cos(psi), dz=half * np.sin(psi))
+
+
+# ---------------------------------------------------------------------------- inner Newton
+class ShapeProblem:
+    """Collocation equations of the shape for a frozen rigid traction."""
+
+    def __init__(self, mesh, delta, bond):
+        self.mesh = mesh
+        self.layout = Layout(mesh, se.N_COMP, se.N_PARAM)
+        self.area = 4.0 * np.pi + delta
+        self.volume = VOLUME
+        self.bond = bond
+        lay = self.layout
+        rows, cols = [], []
+        for row, end, comp, _ in se.boundary_jacobian_entries():
+            rows.append(row)
+            cols.append(lay.end_index(0 if end == 0 else mesh.n_panels, comp))
+        self.bc_matrix = sp.csr_matrix((np.ones(len(rows)), (rows, cols)),
+                                       shape=(len(rows), lay.size))
+
+    def residual(self, X, t_n, t_tau):
+        ends, nodes, p = self.layout.split(X)
+        f = se.rhs(nodes, t_n, t_tau, p, self.bond)
+        return np.concatenate([collocation_residual(self.layout, ends, nodes, f),
+                               se.boundary_conditions(ends, self.area, self.volume)])
+
+    def newton(self, X, t_n, t_tau, tol=1e-12, max_iter=30):
+        """Damped Newton; returns (X, iterations, final residual)."""
+        lay = self.layout
+        scale = _state_scale(lay, X)
+        res = self.residual(X, t_n, t_tau)
+        norm = np.max(np.abs(res))
+        for it in range(1, max_iter + 1):
+            ends, nodes, p = lay.split(X)
+            _, jy, jp = se.rhs_and_jacobians(nodes, t_n, t_tau, p, self.bond)
+            J = sp.vstack([collocation_jacobian(lay, jy, jp), self.bc_matrix]).tocsc()
+            try:
+                dX = spla.splu(J).solve(-res)
+            except RuntimeError as exc:
+                raise ConvergenceError(f"shape Newton: singular Jacobian ({exc})") from exc
+            lam = 1.0
+            while True:
+                Xn = X + lam * dX
+                if _admissible(lay, Xn):
+                    rn = self.residual(Xn, t_n, t_tau)
+                    nn = np.max(np.abs(rn))
+                    if np.isfinite(nn) and (nn < norm or lam < 1e-3 or nn < 1e-10):
+                        break
+                lam *= 0.5
+                if lam < 1e-4:
+                    raise ConvergenceError(
+                        f"shape Newton: no descent at iteration {it} (residual {norm:.2e})")
+            X, res, norm = Xn, rn, nn
+            step = np.max(np.abs(lam * dX) / scale)
+            if step < tol and lam == 1.0:
+                return X, it, norm
+        raise ConvergenceError(f"shape Newton: {max_iter} iterations, residual {norm:.2e}")
+
+
+def _state_scale(lay, X):
+    ends, nodes, p = lay.split(X)
+    comp_scale = np.maximum(np.max(np.abs(nodes), axis=(0, 1)), 1.0)
+    e = np.broadcast_to(comp_scale, ends.shape)
+    nd = np.broadcast_to(comp_scale, nodes.shape)
+    return lay.join(e, nd, np.maximum(np.abs(p), 1.0))
+
+
+def _admissible(lay, X):
+    _, nodes, p = lay.split(X)
+    return bool(np.all(np.isfinite(X)) and np.all(nodes[..., se.R] > 0) and p[se.P_LEN] > 0)
+
+
+# ---------------------------------------------------------------------------- traction
+def rigid_traction_at_nodes(mesh, X):
+    """t_rig . n and t_rig . tau at the collocation nodes, the drag and the operator."""
+    mer = state_meridian(mesh, X)
+    op = ResistanceOperator(mer)
+    res = rigid_traction(mer, operator=op)
+    psi = Layout(mesh, se.N_COMP, se.N_PARAM).split(X)[1][..., se.PSI]
+    s, c = np.sin(psi), np.cos(psi)
+    t_n = res.traction_r * s - res.traction_z * c
+    t_tau = res.traction_r * c + res.traction_z * s
+    return t_n, t_tau, res, op, mer
+
+
+class Anderson:
+    """Anderson mixing (type II) for the fixed point x = g(x)."""
+
+    def __init__(self, memory):
+        self.memory = memory
+        self.dx, self.df = [], []
+        self.x_prev = self.f_prev = None
+
+    def step(self, x, gx):
+        f = gx - x
+        if self.memory == 0:
+            return gx
+        if self.x_prev is not None:
+            self.dx.append(x - self.x_prev)
+            self.df.append(f - self.f_prev)
+            if len(self.dx) > self.memory:
+                self.dx.pop(0)
+                self.df.pop(0)
+        self.x_prev, self.f_prev = x.copy(), f.copy()
+        if not self.dx:
+            return gx
+        dF = np.column_stack(self.df)
+        dX = np.column_stack(self.dx)
+        gamma, *_ = np.linalg.lstsq(dF, f, rcond=1e-12)
+        return x + f - (dX + dF) @ gamma
+
+
+# ---------------------------------------------------------------------------- meshes
+def _tails(mesh, nodes, scales=None):
+    """Legendre tails of psi, H, gamma per panel relative to max(range, 1), max over the three."""
+    out = np.zeros(mesh.n_panels)
+    for i, comp in enumerate((se.PSI, se.H, se.GAMMA)):
+        v = nodes[..., comp]
+        scale = max(np.ptp(v), 1.0) if scales is None else scales[i]
+        c = legendre_coefficients(v)
+        out = np.maximum(out, np.max(np.abs(c[:, -2:]), axis=1) / scale)
+    return out
+
+
+def _merged_tail(mesh, nodes, k, scales):
+    """Tail of the panel that would replace panels k and k+1."""
+    merged = Mesh(np.array([mesh.breaks[k], mesh.breaks[k + 2]]), mesh.n)
+    pair = Mesh(mesh.breaks[k:k + 3], mesh.n)
+    vals = interpolate_nodes(pair, nodes[k:k + 2], merged)
+    return _tails(merged, vals, scales)[0]
+
+
+def adapted_breaks(mesh, nodes, settings):
+    """New panel breaks, or None if the mesh resolves the state.
+
+    Panels whose tail exceeds ``mesh_tol`` (or longer than ``max_panel_length``) are
+    split in two; two neighbours are merged when the merged panel's tail would stay below
+    mesh_tol / 100 (the factor 100 is the hysteresis that stops split/merge cycles).
+    """
+    scales = [max(np.ptp(nodes[..., c]), 1.0) for c in (se.PSI, se.H, se.GAMMA)]
+    tails = _tails(mesh, nodes, scales)
+    h = mesh.h
+    split = (tails > settings.mesh_tol) | (h > settings.max_panel_length * (1 + 1e-12))
+    breaks = mesh.breaks
+    new = [breaks[0]]
+    k = 0
+    changed = False
+    P = mesh.n_panels
+    while k < P:
+        if split[k]:
+            new += [0.5 * (breaks[k] + breaks[k + 1]), breaks[k + 1]]
+            changed = True
+            k += 1
+        elif (k + 1 < P and not split[k + 1]
+              and max(tails[k], tails[k + 1]) < 1e-3 * settings.mesh_tol
+              and breaks[k + 2] - breaks[k] <= settings.max_panel_length
+              and _merged_tail(mesh, nodes, k, scales) < 1e-2 * settings.mesh_tol):
+            new.append(breaks[k + 2])
+            changed = True
+            k += 2
+        else:
+            new.append(breaks[k + 1])
+            k += 1
+    if not changed:
+        return None
+    return np.array(new)
+
+
+def interpolate_nodes(mesh, values, new_mesh):
+    """Panel-wise Lagrange interpolation of node values (panels, n, ...) to a new mesh."""
+    x, _ = gauss_legendre(mesh.n)
+    bw = barycentric_weights(mesh.n)
+    sig = new_mesh.nodes.ravel()
+    k = np.clip(np.searchsorted(mesh.breaks, sig, side="right") - 1, 0, mesh.n_panels - 1)
+    u = 2.0 * (sig - mesh.breaks[k]) / mesh.h[k] - 1.0
+    diff = u[:, None] - x[None, :]
+    exact = np.abs(diff) < 1e-15
+    diff[exact] = 1.0
+    t = bw[None, :] / diff
+    L = t / t.sum(axis=1, keepdims=True)
+    L[np.any(exact, axis=1)] = exact[np.any(exact, axis=1)]
+    v = values[k]                       # (M, n, ...)
+    out = np.einsum("mj,mj...->m...", L, v)
+    return out.reshape(new_mesh.nodes.shape + values.shape[2:])
+
+
+def remesh_state(state, new_breaks):
+    """Transfer a state (and its traction) to new panel breaks."""
+    mesh = state.mesh
+    new_mesh = Mesh(np.asarray(new_breaks, dtype=float), state.n)
+    ends, nodes, p = state.split()
+    new_nodes = interpolate_nodes(mesh, nodes, new_mesh)
+    # panel-end values: interpolate the nodes' polynomial to the new breaks
+    sig = new_mesh.breaks
+    old_ends = {float(b): ends[i] for i, b in enumerate(mesh.breaks)}
+    new_ends = np.empty((len(sig), se.N_COMP))
+    for i, s in enumerate(sig):
+        if float(s) in old_ends:
+            new_ends[i] = old_ends[float(s)]
+        else:
+            new_ends[i] = _interp_point(mesh, nodes, s)
+    lay = Layout(new_mesh, se.N_COMP, se.N_PARAM)
+    X = lay.join(new_ends, new_nodes, p)
+    t_n = interpolate_nodes(mesh, state.t_n[..., None], new_mesh)[..., 0]
+    t_tau = interpolate_nodes(mesh, state.t_tau[..., None], new_mesh)[..., 0]
+    return replace(state, breaks=new_mesh.breaks, X=X, t_n=t_n, t_tau=t_tau)
+
+
+def _interp_point(mesh, nodes, s):
+    x, _ = gauss_legendre(mesh.n)
+    bw = barycentric_weights(mesh.n)
+    k = int(np.clip(np.searchsorted(mesh.breaks, s, side="right") - 1, 0, mesh.n_panels - 1))
+    u = 2.0 * (s - mesh.breaks[k]) / mesh.h[k] - 1.0
+    d = u - x
+    if np.any(np.abs(d) < 1e-15):
+        return nodes[k][np.argmin(np.abs(d))]
+    t = bw / d
+    return (t / t.sum()) @ nodes[k]
+
+
+# ---------------------------------------------------------------------------- seeds
+def prolate_axes(area, volume=VOLUME):
+    """Semi-axes (a, b), a >= b, of the prolate spheroid with this area and volume."""
+    ab2 = 3.0 * volume / (4.0 * np.pi)
+
+    def excess(a):
+        b = np.sqrt(ab2 / a)
+        e = np.sqrt(max(1.0 - b * b / (a * a), 0.0))
+        if e < 1e-8:
+            return 4.0 * np.pi * b * b - area
+        return 2.0 * np.pi * b * b * (1.0 + a / (b * e) * np.arcsin(e)) - area
+
+    a0 = ab2 ** (1.0 / 3.0)
+    if excess(a0 * (1 + 1e-9)) >= 0:
+        return a0, a0
+    a = brentq(excess, a0 * (1 + 1e-9), 200.0 * a0, xtol=1e-15)
+    return a, np.sqrt(ab2 / a)
+
+
+def _spheroid_profile(a, b, sigma):
+    """State values of the spheroid (semi-axes a along z, b) at normalised arclength."""
+    th = np.linspace(0.0, np.pi, 40001)
+    rt, zt = b * np.cos(th), a * np.sin(th)
+    speed = np.hypot(rt, zt)
+    w = np.diff(th)
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * w)])
+    r, z = b * np.sin(th), a * (1.0 - np.cos(th))
+    psi = np.arctan2(zt, rt)
+    cm = a * b / (a * a * np.sin(th) ** 2 + b * b * np.cos(th) ** 2) ** 1.5
+    cphi = np.where(r > 1e-12, np.sin(psi) / np.maximum(r, 1e-300), cm)
+    Hm = -0.5 * (cm + cphi)
+    Qv = r * np.gradient(Hm, s)
+    da = 2 * np.pi * r * speed
+    dv = np.pi * r * r * zt
+    ar = np.concatenate([[0.0], np.cumsum(0.5 * (da[1:] + da[:-1]) * w)])
+    vv = np.concatenate([[0.0], np.cumsum(0.5 * (dv[1:] + dv[:-1]) * w)])
+    L = s[-1]
+    out = np.zeros(np.shape(sigma) + (se.N_COMP,))
+    for i, arr in enumerate((r, z, psi, Hm, Qv, np.zeros_like(r), ar, vv)):
+        out[..., i] = np.interp(np.asarray(sigma) * L, s, arr)
+    return out, L
+
+
+def spheroid_guess(delta, settings):
+    """Collocation state of the prolate spheroid with the vesicle's A and V."""
+    mesh = Mesh(np.linspace(0.0, 1.0, settings.initial_panels + 1), settings.n)
+    a, b = prolate_axes(4.0 * np.pi + delta)
+    ends, L = _spheroid_profile(a, b, mesh.breaks)
+    nodes, _ = _spheroid_profile(a, b, mesh.nodes)
+    lay = Layout(mesh, se.N_COMP, se.N_PARAM)
+    X = lay.join(ends, nodes, np.array([L, 0.0, 0.0]))
+    return mesh, X
+
+
+def _check_inputs(delta, bond):
+    for name, v in (("delta", delta), ("bond", bond)):
+        if not np.isfinite(v):
+            raise ValueError(f"{name} must be a finite number, got {v!r}")
+    if delta <= 0:
+        raise ValueError(f"delta (excess area) must be > 0, got {delta} (Delta = 0 is a "
+                         "sphere, which cannot deform)")
+    if bond < 0:
+        raise ValueError(f"bond (Bond number) must be >= 0, got {bond}")
+
+
+# ---------------------------------------------------------------------------- one state
+def solve_state(delta, bond, seed=None, settings=None, progress=None):
+    """The stationary state at (delta, bond), starting from ``seed`` (a SteadyState).
+
+    Without a seed the Bo = 0 spheroid guess is used (good for small Bo only; use
+    :func:`continuation` to reach large Bo).  Raises ConvergenceError or ResolutionError.
+    """
+    settings = settings or SteadySettings()
+    _check_inputs(delta, bond)
+    t_start = time.perf_counter()
+    if seed is None:
+        mesh, X = spheroid_guess(delta, settings)
+        t_n = t_tau = None
+    else:
+        if seed.n != settings.n:
+            raise ValueError(f"seed has {seed.n} nodes per panel, settings {settings.n}")
+        mesh, X, t_n, t_tau = seed.mesh, seed.X.copy(), seed.t_n, seed.t_tau
+    if t_n is None:
+        t_n, t_tau, *_ = rigid_traction_at_nodes(mesh, X)
+    history = []
+    bie_seconds = newton_seconds = 0.0
+    remeshes = 0
+    total_outer = 0
+    while True:
+        problem = ShapeProblem(mesh, delta, bond)
+        acc = Anderson(settings.anderson)
+        tvec = np.concatenate([t_n.ravel(), t_tau.ravel()])
+        Pn = mesh.n_panels * mesh.n
+        converged = False
+        last_change = 1.0
+        for outer in range(settings.max_outer):
+            total_outer += 1
+            t0 = time.perf_counter()
+            # inexact inner solves: no need to converge the shape far below the outer error
+            inner_tol = max(settings.newton_tol, 1e-3 * last_change)
+            X_new, its, nres = problem.newton(X, tvec[:Pn].reshape(mesh.nodes.shape),
+                                              tvec[Pn:].reshape(mesh.nodes.shape),
+                                              tol=inner_tol, max_iter=settings.max_newton)
+            t1 = time.perf_counter()
+            t_n_new, t_tau_new, rig, op, mer = rigid_traction_at_nodes(mesh, X_new)
+            t2 = time.perf_counter()
+            newton_seconds += t1 - t0
+            bie_seconds += t2 - t1
+            tnew = np.concatenate([t_n_new.ravel(), t_tau_new.ravel()])
+            dt = np.max(np.abs(tnew - tvec)) / np.max(np.abs(tnew))
+            dx = np.max(np.abs(X_new - X) / _state_scale(problem.layout, X_new))
+            X = X_new
+            last_change = dt
+            U = float(problem.layout.split(X)[2][se.P_U])
+            history.append(dict(outer=total_outer, panels=mesh.n_panels, newton=its,
+                                traction_change=dt, state_change=dx, velocity=U,
+                                newton_residual=nres))
+            if progress:
+                progress(f"Bo {bond:g} Delta {delta:g}: iteration {total_outer}, panels "
+                         f"{mesh.n_panels}, traction change {dt:.2e}, U {U:.8g}")
+            if dt < settings.tol and dx < settings.tol and inner_tol <= settings.newton_tol * 1.0001:
+                tvec = tnew
+                converged = True
+                break
+            tvec = acc.step(tvec, tnew)
+        if not converged:
+            raise ConvergenceError(
+                f"stationary solver: no convergence at Delta={delta:g}, Bo={bond:g} after "
+                f"{settings.max_outer} outer iterations (last traction change {dt:.2e}); "
+                "try a closer seed (smaller continuation step)")
+        t_n, t_tau = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
+        nodes = problem.layout.split(X)[1]
+        new_breaks = adapted_breaks(mesh, nodes, settings)
+        if new_breaks is None:
+            break
+        if len(new_breaks) - 1 > settings.max_panels:
+            raise ResolutionError(
+                f"Delta={delta:g}, Bo={bond:g} needs more than max_panels="
+                f"{settings.max_panels} panels to resolve the shape to mesh_tol="
+                f"{settings.mesh_tol:g} (thinnest radius {np.min(nodes[..., se.R]):.3g})")
+        remeshes += 1
+        tmp = SteadyState(delta, bond, mesh.breaks, mesh.n, X, t_n, t_tau)
+        tmp = remesh_state(tmp, new_breaks)
+        mesh, X, t_n, t_tau = tmp.mesh, tmp.X, tmp.t_n, tmp.t_tau
+        if remeshes > 40:
+            raise ResolutionError("mesh adaptation does not settle (40 remeshings)")
+    state = SteadyState(delta=delta, bond=bond, breaks=mesh.breaks, n=mesh.n, X=X,
+                        t_n=t_n, t_tau=t_tau, drag=rig.drag)
+    state.info = dict(history=history, outer_iterations=total_outer, remeshes=remeshes,
+                      bie_seconds=bie_seconds, newton_seconds=newton_seconds,
+                      traction_residual=rig.residual,
+                      wall_seconds=time.perf_counter() - t_start)
+    state.info.update(independent_checks(state, op, mer))
+    return state
+
+
+def independent_checks(state, op=None, mer=None):
+    """Residual of the full problem computed without the solver's own equations."""
+    mer = state.meridian() if mer is None else mer
+    op = ResistanceOperator(mer) if op is None else op
+    nodes = state.nodes
+    gamma = nodes[..., se.GAMMA]
+    Df = traction_jump(mer, gamma, state.bond)
+    u = op.S @ Df
+    N = mer.n_nodes
+    U = state.velocity
+    scale = max(abs(U), 1e-300)
+    res_r = np.max(np.abs(u[:N]))
+    res_z = np.max(np.abs(u[N:] - U))
+    U_fb = -state.bond * mer.volume() / state.drag if np.isfinite(state.drag) else np.nan
+    return dict(
+        residual=float(max(res_r, res_z) / scale) if state.bond > 0 else float(
+            max(res_r, res_z)),
+        force_balance_velocity=float(U_fb),
+        force_balance_error=float(abs(U - U_fb) / scale) if state.bond > 0 else float(
+            abs(U - U_fb)),
+        area_rel_error=float(abs(mer.area() - state.area) / state.area),
+        volume_rel_error=float(abs(mer.volume() - VOLUME) / VOLUME),
+        n_nodes=int(mer.n_nodes))
