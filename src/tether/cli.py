@@ -5,8 +5,13 @@ Subcommands:
 * ``tether drag --axial A --equatorial B [--panels N] [--order Q] [--json]``: axial drag
   coefficient (eta = U = 1) of the rigid spheroid with those semi-axes, with the exact
   value and the relative error.
+* ``tether steady --delta D --bo B --out FILE.h5 [--seed FILE.h5]``: one stationary
+  settling vesicle, reached by continuation (from the seed, or from Bo = 0), written
+  atomically to an HDF5 file (layout: :mod:`tether.io`).
 
-Errors in the input are reported as one line naming the parameter, exit status 2.
+Errors in the input are reported as one line naming the parameter, exit status 2.  A
+solver that does not converge exits with status 3, writes nothing at the output path and
+explains why on stderr.
 """
 import argparse
 import json
@@ -83,6 +88,64 @@ def cmd_drag(args):
     return 0
 
 
+def _number(name, low=None, strict=False):
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}")
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text}")
+        if low is not None and (v <= low if strict else v < low):
+            rel = ">" if strict else ">="
+            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {text}")
+        return v
+    return parse
+
+
+def cmd_steady(args):
+    import logging
+
+    from .io import read_state, write_state
+    from .measure import measure, profile_from_state
+    from .steady import ConvergenceError, ResolutionError, SteadySettings, continuation
+
+    _set_threads(args.threads)
+    settings = SteadySettings(n=args.order, mesh_tol=args.mesh_tol, tol=args.tol,
+                              max_panels=args.max_panels)
+    quiet = args.quiet
+
+    def progress(msg):
+        if not quiet:
+            print(f"[tether steady] {msg}", file=sys.stderr, flush=True)
+
+    logging.basicConfig(level=logging.WARNING)
+    seed = None
+    if args.seed:
+        try:
+            seed = read_state(args.seed)
+        except (OSError, KeyError, ValueError) as exc:
+            raise InputError(f"--seed {args.seed}: cannot read a tether steady state ({exc})")
+        if seed.n != settings.n:
+            raise InputError(f"--seed has {seed.n} nodes per panel but --order is {settings.n}")
+    t0 = time.perf_counter()
+    try:
+        state, path = continuation(args.delta, args.bo, seed=seed, settings=settings,
+                                   bond_step=args.bo_step, progress=progress)
+    except (ConvergenceError, ResolutionError) as exc:
+        print(f"tether steady: no stationary state written: {exc}", file=sys.stderr)
+        return 3
+    m = measure(profile_from_state(state))
+    total = time.perf_counter() - t0
+    write_state(args.out, state, m, settings, path_record=path,
+                extra=dict(continuation_seconds=total, continuation_steps=len(path),
+                           seed=str(args.seed or "")))
+    progress(f"wrote {args.out}: U = {state.velocity:.10g}, tether radius "
+             f"{m['tether_radius']:.6g}, length {m['tether_length']:.6g}, residual "
+             f"{state.info['residual']:.1e}, {total:.1f} s")
+    return 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="tether", description="Settling vesicles and their tethers: axisymmetric "
@@ -108,6 +171,32 @@ def build_parser():
                    help="numba threads (default: all cores)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_drag)
+
+    p = sub.add_parser("steady", help="one stationary settling vesicle (HDF5 output)",
+                       description="Stationary shape, tension and velocity of a vesicle of "
+                       "excess area Delta settling at Bond number Bo (BRIEF.md units), "
+                       "reached by continuation in Bo (and Delta) from --seed or from the "
+                       "Bo = 0 Helfrich shape.")
+    p.add_argument("--delta", type=_number("--delta", 0.0, strict=True), required=True,
+                   help="excess area Delta > 0 (A = 4 pi + Delta)")
+    p.add_argument("--bo", type=_number("--bo", 0.0), required=True,
+                   help="Bond number Bo >= 0")
+    p.add_argument("--out", required=True, help="output HDF5 file (written atomically)")
+    p.add_argument("--seed", help="HDF5 state to continue from (a neighbouring state)")
+    p.add_argument("--bo-step", type=_number("--bo-step", 0.0, strict=True), default=20.0,
+                   help="initial continuation step in Bo (default 20; halved on failure)")
+    p.add_argument("--order", type=_int_at_least("--order", 6), default=16,
+                   help="Gauss-Legendre nodes per panel (default 16)")
+    p.add_argument("--mesh-tol", type=_number("--mesh-tol", 0.0, strict=True), default=1e-10,
+                   help="panel refinement tolerance on the Legendre tails of psi, H, gamma "
+                   "(default 1e-10)")
+    p.add_argument("--tol", type=_number("--tol", 0.0, strict=True), default=1e-10,
+                   help="outer-iteration tolerance on the traction change (default 1e-10)")
+    p.add_argument("--max-panels", type=_int_at_least("--max-panels", 4), default=240,
+                   help="refuse shapes that need more panels (default 240)")
+    p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None)
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(func=cmd_steady)
     return parser
 
 

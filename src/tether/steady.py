@@ -538,3 +538,88 @@ def independent_checks(state, op=None, mer=None):
         area_rel_error=float(abs(mer.area() - state.area) / state.area),
         volume_rel_error=float(abs(mer.volume() - VOLUME) / VOLUME),
         n_nodes=int(mer.n_nodes))
+
+
+# ---------------------------------------------------------------------------- continuation
+class ContinuationError(ConvergenceError):
+    """Continuation stalled: the step fell below the minimum (a fold, or solver failure)."""
+
+    def __init__(self, message, last_state=None):
+        super().__init__(message)
+        self.last_state = last_state
+
+
+def _walk(state, target, which, settings, step, min_step, max_step, progress, path):
+    """Continue ``state`` in one parameter ('bond' or 'delta') up or down to ``target``."""
+    current = getattr(state, which)
+    while abs(target - current) > 1e-12 * max(1.0, abs(target)):
+        direction = np.sign(target - current)
+        nxt = current + direction * min(step, abs(target - current))
+        delta = nxt if which == "delta" else state.delta
+        bond = nxt if which == "bond" else state.bond
+        try:
+            new = solve_state(delta, bond, seed=state, settings=settings)
+        except (ConvergenceError, ResolutionError) as exc:
+            if isinstance(exc, ResolutionError):
+                raise
+            step *= 0.5
+            if progress:
+                progress(f"  step to {which}={nxt:g} failed ({exc}); halving to {step:g}")
+            if step < min_step:
+                raise ContinuationError(
+                    f"continuation in {which} stalled at {which}={current:g} (Delta="
+                    f"{state.delta:g}, Bo={state.bond:g}): no convergence with steps down to "
+                    f"{min_step:g}. Either the family ends here (a fold: no stationary state "
+                    "beyond) or the solver fails; the last converged state is kept.",
+                    last_state=state) from exc
+            continue
+        info = new.info
+        path.append(dict(delta=new.delta, bo=new.bond, seconds=info["wall_seconds"],
+                         outer_iterations=info["outer_iterations"],
+                         panels=new.mesh.n_panels, velocity=new.velocity))
+        if progress:
+            progress(f"Delta {new.delta:.6g} Bo {new.bond:.6g}: U = {new.velocity:.10g}, "
+                     f"{info['outer_iterations']} outer iterations, {new.mesh.n_panels} "
+                     f"panels, residual {info['residual']:.1e}, {info['wall_seconds']:.2f} s")
+        state, current = new, nxt
+        if info["outer_iterations"] <= 14:
+            step = min(step * 1.5, max_step)
+    return state, step
+
+
+def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_step=0.05,
+                 min_bond_step=0.5, max_bond_step=40.0, progress=None):
+    """The stationary state at (delta, bond) reached by continuation.
+
+    From ``seed`` (a SteadyState) if given: first in Delta at the seed's Bo, then in Bo.
+    Without a seed: the Bo = 0 (Helfrich) state at ``delta`` from a spheroid guess, then
+    steps in Bo.  Steps are halved on failure and grow by 1.5 after easy successes.
+    Returns (state, path) with path a list of dicts (delta, bo, seconds, ...).
+    """
+    settings = settings or SteadySettings()
+    _check_inputs(delta, bond)
+    path = []
+    if seed is None:
+        state = solve_state(delta, 0.0, settings=settings)
+        path.append(dict(delta=delta, bo=0.0, seconds=state.info["wall_seconds"],
+                         outer_iterations=state.info["outer_iterations"],
+                         panels=state.mesh.n_panels, velocity=state.velocity))
+        if progress:
+            progress(f"Delta {delta:g} Bo 0: Helfrich state, {state.mesh.n_panels} panels, "
+                     f"{state.info['wall_seconds']:.2f} s")
+    else:
+        state = seed
+        if abs(seed.delta - delta) > 1e-12:
+            state, _ = _walk(state, delta, "delta", settings, delta_step, delta_step / 64,
+                             4 * delta_step, progress, path)
+    if abs(state.bond - bond) > 1e-12 * max(1.0, bond) or not path:
+        if abs(state.bond - bond) <= 1e-12 * max(1.0, bond):
+            # same parameters as the seed: re-solve with these settings (fresh checks)
+            state = solve_state(delta, bond, seed=state, settings=settings)
+            path.append(dict(delta=delta, bo=bond, seconds=state.info["wall_seconds"],
+                             outer_iterations=state.info["outer_iterations"],
+                             panels=state.mesh.n_panels, velocity=state.velocity))
+        else:
+            state, _ = _walk(state, bond, "bond", settings, bond_step, min_bond_step,
+                             max_bond_step, progress, path)
+    return state, path

@@ -1,0 +1,121 @@
+"""HDF5 files of stationary states: atomic writes, complete provenance, seeds.
+
+Layout of a ``tether steady`` file:
+
+* root attributes: ``delta``, ``bo``, ``velocity``, ``tether_radius``, ``tether_length``,
+  ``mother_radius``, ``daughter_radius``, ``junction_tension``, ``daughter_tension``,
+  ``aspect_ratio``, ``area_rel_error``, ``volume_rel_error``, ``residual``, ``n_nodes``,
+  ``wall_seconds``, ``version`` (the interface of the issue), plus the alternative
+  measurements of :mod:`tether.measure`, ``has_tether``, ``drag``, ``pressure``,
+  ``force_balance_error``, ``outer_iterations``, ``remeshes``, ``format``;
+* datasets ``s``, ``r``, ``z``, ``tension``: the meridian from the front pole (bottom,
+  s = 0) to the rear pole, at the panel ends and collocation nodes in order of s;
+* group ``solver``: the collocation state (``breaks``, ``X``, ``t_n``, ``t_tau``, attribute
+  ``n``) from which a state is reloaded exactly (seeds), the settings as attributes, and
+  the outer-iteration history as datasets (``history/<column>``);
+* group ``path`` (optional): the continuation path that led here (delta, bo, seconds).
+
+Files are written to ``<name>.tmp-<pid>`` and renamed: a reader never sees half a file.
+"""
+import json
+import os
+from dataclasses import asdict
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from . import shape_equation as se
+from .version import code_version
+
+FORMAT = "tether-steady-1"
+
+
+def profile_arrays(state):
+    """(s, r, z, tension, psi) along the meridian: panel ends and nodes, ordered in s."""
+    ends, nodes, p = state.split()
+    mesh = state.mesh
+    P = mesh.n_panels
+    sig = np.concatenate([np.concatenate([[mesh.breaks[k]], mesh.nodes[k]])
+                          for k in range(P)] + [[mesh.breaks[-1]]])
+    vals = np.concatenate([np.concatenate([ends[k][None], nodes[k]]) for k in range(P)]
+                          + [ends[-1][None]])
+    return dict(s=sig * p[se.P_LEN], r=vals[:, se.R], z=vals[:, se.Z],
+                tension=vals[:, se.GAMMA], psi=vals[:, se.PSI], H=vals[:, se.H])
+
+
+def write_state(path, state, measurements, settings, path_record=None, extra=None):
+    """Write a stationary state atomically to ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.name}.tmp-{os.getpid()}")
+    info = state.info
+    attrs = dict(
+        delta=state.delta, bo=state.bond, velocity=state.velocity,
+        tether_radius=measurements["tether_radius"],
+        tether_length=measurements["tether_length"],
+        mother_radius=measurements["mother_radius"],
+        daughter_radius=measurements["daughter_radius"],
+        junction_tension=measurements["junction_tension"],
+        daughter_tension=measurements["daughter_tension"],
+        aspect_ratio=measurements["aspect_ratio"],
+        area_rel_error=info["area_rel_error"], volume_rel_error=info["volume_rel_error"],
+        residual=info["residual"], n_nodes=info["n_nodes"],
+        wall_seconds=info["wall_seconds"], version=code_version(), format=FORMAT,
+        drag=state.drag, pressure=state.pressure, meridian_length=state.length,
+        force_balance_error=info["force_balance_error"],
+        force_balance_velocity=info["force_balance_velocity"],
+        outer_iterations=info["outer_iterations"], remeshes=info["remeshes"],
+        bie_seconds=info["bie_seconds"], newton_seconds=info["newton_seconds"],
+        traction_residual=info["traction_residual"], n_panels=state.mesh.n_panels)
+    for k, v in measurements.items():
+        attrs.setdefault(k, v)
+    if extra:
+        attrs.update(extra)
+    try:
+        with h5py.File(tmp, "w") as f:
+            for k, v in attrs.items():
+                f.attrs[k] = v
+            for k, v in profile_arrays(state).items():
+                f.create_dataset(k, data=v)
+            g = f.create_group("solver")
+            g.attrs["n"] = state.n
+            g.create_dataset("breaks", data=state.breaks)
+            g.create_dataset("X", data=state.X)
+            g.create_dataset("t_n", data=state.t_n)
+            g.create_dataset("t_tau", data=state.t_tau)
+            g.attrs["settings"] = json.dumps(asdict(settings))
+            hist = info.get("history", [])
+            if hist:
+                h = g.create_group("history")
+                for col in hist[0]:
+                    h.create_dataset(col, data=np.array([row[col] for row in hist]))
+            if path_record:
+                pg = f.create_group("path")
+                for col in path_record[0]:
+                    pg.create_dataset(col, data=np.array([row[col] for row in path_record]))
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def read_state(path):
+    """The :class:`~tether.steady.SteadyState` stored in a ``tether steady`` file."""
+    from .steady import SteadyState
+
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("format") != FORMAT:
+            raise ValueError(f"{path} is not a tether steady file (format "
+                             f"{f.attrs.get('format')!r})")
+        g = f["solver"]
+        state = SteadyState(delta=float(f.attrs["delta"]), bond=float(f.attrs["bo"]),
+                            breaks=g["breaks"][()], n=int(g.attrs["n"]), X=g["X"][()],
+                            t_n=g["t_n"][()], t_tau=g["t_tau"][()],
+                            drag=float(f.attrs["drag"]))
+    return state
+
+
+def read_attrs(path):
+    with h5py.File(path, "r") as f:
+        return {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}

@@ -1,0 +1,164 @@
+r"""Measurements on a meridian: bulbs, tether radius and length, tensions.
+
+Definitions (docs/measurements.md has them with figures of merit).  The meridian runs from
+the front pole (s = 0, bottom: the vesicle settles toward -z) to the rear pole; psi(s) is
+the tangent angle (r' = cos psi), so local maxima of r are the up-crossings of psi = pi/2
+and local minima its down-crossings.
+
+* mother equator s_M: the first up-crossing of pi/2 (the front bulb);
+  ``mother_radius`` R = r(s_M).
+* daughter equator s_D: the last up-crossing of pi/2 after s_M, if a local minimum of r lies
+  between them; ``daughter_radius`` R2 = r(s_D) (equatorial).  Alternative
+  ``daughter_radius_pole`` = 1 / c_m at the rear pole (curvature radius).
+* neck s_t: the position of the smallest local minimum of r in (s_M, s_D);
+  ``tether_radius`` r = r(s_t).  The tether is narrowest where it joins the mother, so the
+  neck is the **mother junction**.
+* **daughter junction** s_dj: where the tether flares into the daughter, the inflection of
+  the profile r(z) = the minimum of psi on (s_t, s_D) (steepest widening).
+* ``tether_length`` L = z(s_dj) - z(s_t) (axial).  Alternatives kept for the sensitivity
+  study: ``tether_length_arc`` = s_dj - s_t (along the meridian), ``tether_length_sphere`` =
+  z(s_D) - R2 - z(s_t) (up to the front of the daughter's equatorial sphere),
+  ``tether_length_2r`` up to the first point after the neck where r = 2 r.
+* ``junction_tension`` = gamma(s_t); ``daughter_tension`` gamma2 = gamma at the rear pole
+  (the point of the daughter farthest from the tether; the tension varies by ~60 % over a
+  small daughter because of its own friction); ``daughter_tension_equator`` = gamma(s_D).
+* ``aspect_ratio`` = L / (2 r) (tether length over thickness); ``shape_aspect_ratio`` =
+  (z_max - z_min) / (2 R).
+* A tether exists when a neck and a daughter exist, R2 >= 1.5 r and L >= 4 r
+  (aspect_ratio >= 2).  Otherwise every tether quantity is NaN, never a made-up number.
+
+Units: R0 for lengths, kappa/R0^2 for tensions.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+TETHER_FIELDS = ("tether_radius", "tether_length", "daughter_radius", "junction_tension",
+                 "daughter_tension", "aspect_ratio", "daughter_radius_pole",
+                 "tether_length_arc", "tether_length_sphere", "tether_length_2r",
+                 "daughter_tension_equator", "neck_s", "daughter_junction_s", "daughter_s")
+
+
+@dataclass
+class Profile:
+    """A meridian as callables of arclength s in [0, length] (vectorised)."""
+
+    length: float
+    r: callable
+    z: callable
+    psi: callable
+    gamma: callable
+    c_m_rear: float = np.nan      # meridional curvature at the rear pole, if known
+    samples: int = 4000
+
+    def grid(self):
+        return np.linspace(0.0, self.length, self.samples + 1)
+
+
+def _crossings(f, s, value, direction):
+    """Roots of f(s) = value on the sample grid s; direction +1 up, -1 down, 0 both."""
+    v = f(s) - value
+    out = []
+    for i in np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]:
+        up = v[i + 1] > v[i]
+        if direction == 0 or (direction > 0) == up:
+            out.append(brentq(lambda x: f(x) - value, s[i], s[i + 1], xtol=1e-14,
+                              rtol=1e-14))
+    return np.array(out)
+
+
+def measure(profile):
+    """Dictionary of the measured quantities (NaN where undefined)."""
+    s = profile.grid()
+    f = profile.psi
+    out = {k: np.nan for k in TETHER_FIELDS}
+    zs = profile.z(s)
+    rs = profile.r(s)
+    ups = _crossings(f, s, 0.5 * np.pi, +1)
+    if len(ups) == 0:
+        out.update(mother_radius=float(np.max(rs)), shape_aspect_ratio=float(
+            np.ptp(zs) / (2 * np.max(rs))), has_tether=False)
+        return out
+    s_M = ups[0]
+    R = float(profile.r(s_M))
+    out.update(mother_radius=R, shape_aspect_ratio=float(np.ptp(zs) / (2 * R)),
+               has_tether=False)
+    downs = _crossings(f, s, 0.5 * np.pi, -1)
+    later = ups[ups > s_M]
+    if len(later) == 0:
+        return out
+    s_D = later[-1]
+    necks = downs[(downs > s_M) & (downs < s_D)]
+    if len(necks) == 0:
+        return out
+    s_t = necks[np.argmin(profile.r(necks))]
+    r_t = float(profile.r(s_t))
+    R2 = float(profile.r(s_D))
+    # daughter junction: minimum of psi between the neck and the daughter's equator
+    inner = s[(s > s_t) & (s < s_D)]
+    if len(inner) < 3:
+        return out
+    i = int(np.argmin(f(inner)))
+    lo, hi = inner[max(i - 1, 0)], inner[min(i + 1, len(inner) - 1)]
+    s_dj = float(minimize_scalar(f, bounds=(lo, hi), method="bounded",
+                                 options=dict(xatol=1e-13 * profile.length)).x)
+    L = float(profile.z(s_dj) - profile.z(s_t))
+    if not (R2 >= 1.5 * r_t and L >= 4.0 * r_t):
+        return out
+    two = _crossings(profile.r, s, 2.0 * r_t, +1)
+    two = two[(two > s_t) & (two <= s_D)]
+    L2 = float(profile.z(two[0]) - profile.z(s_t)) if len(two) else np.nan
+    z_t = float(profile.z(s_t))
+    out.update(
+        has_tether=True, tether_radius=r_t, tether_length=L, daughter_radius=R2,
+        junction_tension=float(profile.gamma(s_t)),
+        daughter_tension=float(profile.gamma(profile.length)),
+        daughter_tension_equator=float(profile.gamma(s_D)),
+        aspect_ratio=L / (2.0 * r_t),
+        daughter_radius_pole=float(1.0 / abs(profile.c_m_rear))
+        if np.isfinite(profile.c_m_rear) and profile.c_m_rear != 0 else np.nan,
+        tether_length_arc=float(s_dj - s_t),
+        tether_length_sphere=float(profile.z(s_D) - R2 - z_t), tether_length_2r=L2,
+        neck_s=float(s_t), daughter_junction_s=s_dj, daughter_s=float(s_D))
+    return out
+
+
+def profile_from_state(state):
+    """Profile of a :class:`~tether.steady.SteadyState` (panel polynomials of its nodes)."""
+    from . import shape_equation as se
+    from .quadrature import barycentric_weights, gauss_legendre
+
+    mesh = state.mesh
+    nodes = state.nodes
+    ends = state.ends
+    Ls = state.length
+    x, _ = gauss_legendre(mesh.n)
+    bw = barycentric_weights(mesh.n)
+
+    def make(comp):
+        def fun(s):
+            s = np.asarray(s, dtype=float)
+            sig = np.clip(s / Ls, 0.0, 1.0)
+            k = np.clip(np.searchsorted(mesh.breaks, sig, side="right") - 1, 0,
+                        mesh.n_panels - 1)
+            u = 2.0 * (sig - mesh.breaks[k]) / mesh.h[k] - 1.0
+            d = u[..., None] - x
+            hit = np.abs(d) < 1e-15
+            d = np.where(hit, 1.0, d)
+            t = bw / d
+            L = t / t.sum(axis=-1, keepdims=True)
+            L = np.where(hit.any(axis=-1, keepdims=True), hit.astype(float), L)
+            val = np.einsum("...j,...j->...", L, nodes[k, :, comp])
+            # the panel-end values are part of the collocation solution: use them exactly
+            at_break = np.isclose(sig[..., None], mesh.breaks, atol=1e-15, rtol=0)
+            if np.any(at_break):
+                idx = np.argmax(at_break, axis=-1)
+                val = np.where(at_break.any(axis=-1), ends[idx, comp], val)
+            return val
+        return fun
+
+    # rear-pole curvature from the shape equation: c_m = c_phi = -H there
+    c_m_rear = -float(ends[-1, se.H])
+    return Profile(length=Ls, r=make(se.R), z=make(se.Z), psi=make(se.PSI),
+                   gamma=make(se.GAMMA), c_m_rear=c_m_rear)
