@@ -1,15 +1,20 @@
 # Reproduction workflow for Boedec, Jaeger & Leonetti, PRE 88, 010702(R) (2013).
 #
-#   snakemake --cores 2                 everything (default target `all`)
-#   snakemake --cores 2 benchmarks      the work-precision studies
-#   snakemake figures/<name>.pdf        one figure from the cached results
+#   snakemake --cores 2                       figures 1-4, the lambda fit, tables (target all)
+#   snakemake --cores 2 benchmarks            work-precision studies (not in `all`)
+#   snakemake figures/fig4_tension.pdf        one figure from the cached results
+#   snakemake --cores 2 --configfile config/ci.yaml      the reduced CI configuration
 #
-# Stages: simulate (HDF5 under data/) -> extract (tables) -> fit -> plot (figures/).
-# Every heavy rule records its cost with `benchmark:` under data/benchmarks/runtime/.
+# Stages: simulate (HDF5 under data/states) -> extract (data/tables) -> fit (data/fit)
+# -> plot (figures/).  Stationary states are continuation chains: for each excess area
+# Delta the listed Bond numbers are solved in increasing order, each job seeded by the
+# previous state of its chain, so the DAG follows the branch.  Every heavy rule records
+# its cost with `benchmark:` under data/benchmarks/runtime/.
 
 from snakemake.utils import min_version, validate
 
 min_version("9.0")
+
 
 configfile: "config/config.yaml"
 
@@ -20,14 +25,171 @@ ENV = "envs/environment.yml"
 RUNTIME = "data/benchmarks/runtime"
 
 
+def fmt(x):
+    """Canonical spelling of a parameter in file names (0.93, 304, 1.1)."""
+    return f"{float(x):g}"
+
+
+CHAINS = {fmt(c["delta"]): sorted({fmt(b) for b in c["bo"]}, key=float) for c in config["chains"]}
+STATES = [f"data/states/d{d}/bo{b}.h5" for d, bos in CHAINS.items() for b in bos]
+FIG2 = [f"data/states/d{fmt(config['fig2']['delta'])}/bo{fmt(b)}.h5" for b in config["fig2"]["bo"]]
+FIG3_TOP = f"data/states/d{fmt(config['fig3']['top']['delta'])}/bo{fmt(config['fig3']['top']['bo'])}.h5"
+FIG3_BOTTOM = [
+    f"data/states/d{fmt(d)}/bo{fmt(config['fig3']['bottom']['bo'])}.h5"
+    for d in config["fig3"]["bottom"]["delta"]
+]
+STEADY = config["steady"]
+STEADY_OPTS = (
+    f"--order {STEADY['order']} --mesh-tol {STEADY['mesh_tol']} --tol {STEADY['tol']} "
+    f"--max-panels {STEADY['max_panels']} --bo-step {STEADY['bo_step']}"
+)
+FIG1 = config["fig1"]
+FIGURES = ["fig2_shapes", "fig3_profiles", "fig4_tension"] + (
+    ["fig1_dynamics"] if FIG1["enabled"] else []
+)
+
+
+wildcard_constraints:
+    delta=r"[0-9]+(\.[0-9]+)?",
+    bo=r"[0-9]+(\.[0-9]+)?",
+
+
 rule all:
     input:
-        "figures/bie_work_precision.pdf",
+        expand("figures/{name}.pdf", name=FIGURES),
+        "data/fit/lambda.json",
+        "data/tables/stationary.csv",
+        "data/tables/runtime.csv",
 
 
 rule benchmarks:
     input:
         "figures/bie_work_precision.pdf",
+
+
+def seed_of(wildcards):
+    bos = CHAINS[wildcards.delta]
+    i = bos.index(wildcards.bo)
+    return [] if i == 0 else [f"data/states/d{wildcards.delta}/bo{bos[i - 1]}.h5"]
+
+
+rule steady_state:
+    """One stationary state, continued from the previous state of its chain."""
+    input:
+        seed=seed_of,
+    output:
+        "data/states/d{delta}/bo{bo}.h5",
+    params:
+        seed=lambda wildcards, input: f"--seed {input.seed}" if input.seed else "",
+        opts=STEADY_OPTS,
+    log:
+        "logs/steady/d{delta}_bo{bo}.log",
+    benchmark:
+        f"{RUNTIME}/steady/d{{delta}}_bo{{bo}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    conda:
+        ENV
+    shell:
+        "tether steady --delta {wildcards.delta} --bo {wildcards.bo} --out {output} "
+        "{params.seed} {params.opts} --threads {threads} 2> {log}"
+
+
+rule stationary_table:
+    """All measurements of all stationary states, one row per state."""
+    input:
+        STATES,
+    output:
+        "data/tables/stationary.csv",
+    log:
+        "logs/stationary_table.log",
+    conda:
+        ENV
+    shell:
+        "python -m tether.tables {output} {input} 2> {log}"
+
+
+rule runtime_table:
+    """Cost of every stationary job (Snakemake benchmark records), one row per state."""
+    input:
+        STATES,
+    output:
+        "data/tables/runtime.csv",
+    params:
+        runtime=RUNTIME,
+    log:
+        "logs/runtime_table.log",
+    conda:
+        ENV
+    shell:
+        "python -m tether.runtime {output} {params.runtime}/steady {input} 2> {log}"
+
+
+rule fit_lambda:
+    """Friction prefactor lambda through the origin, bootstrap interval, sensitivity."""
+    input:
+        "data/tables/stationary.csv",
+    output:
+        json="data/fit/lambda.json",
+        tex="paper/lambda.tex",
+    params:
+        min_aspect=config["fit"]["min_aspect_ratio"],
+        boot=config["fit"]["bootstrap"],
+    log:
+        "logs/fit_lambda.log",
+    conda:
+        ENV
+    shell:
+        "python -m tether.fit {input} {output.json} {output.tex} --min-aspect "
+        "{params.min_aspect} --boot {params.boot} > {log} 2>&1"
+
+
+rule fig2_shapes:
+    input:
+        FIG2,
+    output:
+        pdf="figures/fig2_shapes.pdf",
+        png="figures/fig2_shapes.png",
+    log:
+        "logs/fig2_shapes.log",
+    conda:
+        ENV
+    shell:
+        "python figures/fig2_shapes.py {output.pdf} {output.png} {input} 2> {log}"
+
+
+rule fig3_profiles:
+    input:
+        top=FIG3_TOP,
+        bottom=FIG3_BOTTOM,
+    output:
+        pdf="figures/fig3_profiles.pdf",
+        png="figures/fig3_profiles.png",
+    log:
+        "logs/fig3_profiles.log",
+    conda:
+        ENV
+    shell:
+        "python figures/fig3_profiles.py {output.pdf} {output.png} {input.top} "
+        "{input.bottom} 2> {log}"
+
+
+rule fig4_tension:
+    input:
+        table="data/tables/stationary.csv",
+        fit="data/fit/lambda.json",
+    output:
+        pdf="figures/fig4_tension.pdf",
+        png="figures/fig4_tension.png",
+    log:
+        "logs/fig4_tension.log",
+    conda:
+        ENV
+    shell:
+        "python figures/fig4_tension.py {output.pdf} {output.png} {input.table} "
+        "{input.fit} 2> {log}"
 
 
 rule bie_work_precision:

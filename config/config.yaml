@@ -1,6 +1,57 @@
-# Workflow configuration (validated against config/schema.yaml).
-# Benchmarks of the boundary-integral core (issue: BIE core).
+# Workflow configuration (validated against config/schema.yaml).  `snakemake --cores 2`.
+#
+# Stationary states: one continuation chain per excess area Delta; every listed Bond
+# number is one job (data/states/d<Delta>/bo<Bo>.h5), seeded by the previous Bo of its
+# chain (the first one continues from the Bo = 0 Helfrich shape).
+#
+# How the Fig. 4 sweep was chosen (docs/sweep.md has the exploration behind it): for each
+# Delta the window starts near the Bond number where a tether first appears (measured by
+# continuation: Bo ~ 890 at Delta 0.3, 410 at 0.5, 250 at 0.7, 170 at 0.93-1.1, 130 at
+# 1.3) and ends where continuation steps of 50 in Bo are still cheap (below Bo ~ 450-700;
+# beyond, the frozen-traction Newton needs steps of 2-5).  The fit keeps the states whose
+# tether has an aspect ratio L/(2r) >= fit.min_aspect_ratio.
+steady:
+  order: 16            # Gauss-Legendre nodes per panel
+  mesh_tol: 1.0e-10    # panel refinement: Legendre tails of psi, H, gamma
+  tol: 1.0e-9          # outer iteration on the rigid traction
+  max_panels: 300
+  bo_step: 25          # first continuation step inside a job (halved on failure)
+
+chains:
+  - {delta: 0.3, bo: [1000, 1050, 1100, 1150, 1200]}
+  - {delta: 0.4, bo: [750, 800, 850, 900, 950, 1000]}
+  - {delta: 0.5, bo: [450, 500, 550, 600, 650, 700]}
+  - {delta: 0.6, bo: [350, 400, 450, 500, 550, 600]}
+  - {delta: 0.7, bo: [304, 350, 400, 450, 500, 550, 600]}
+  - {delta: 0.8, bo: [250, 304, 350, 400, 450, 500]}
+  - {delta: 0.85, bo: [250, 300, 350, 400, 450, 500]}
+  - {delta: 0.93, bo: [59, 100, 150, 200, 250, 304, 350, 400, 450, 500]}
+  - {delta: 0.97, bo: [300, 400, 450, 490]}
+  - {delta: 1.0, bo: [200, 250, 300, 350, 400, 450]}
+  - {delta: 1.05, bo: [200, 250, 300, 350, 400, 450]}
+  - {delta: 1.1, bo: [200, 250, 304, 350, 400, 450]}
+  - {delta: 1.2, bo: [200, 250, 300, 350, 400]}
+  - {delta: 1.3, bo: [180, 220, 260, 304, 340]}
+
+fig1:                  # dynamics from a prolate shape (tether evolve)
+  enabled: false       # switched on once the time-dependent solver lands
+  delta: 0.97
+  bo: 490
+  t_end: null          # null: run until stationary
+
+fig2:                  # shapes at fixed Delta as Bo grows
+  delta: 0.93
+  bo: [59, 100, 150, 200, 250, 304]
+
+fig3:
+  top: {delta: 0.93, bo: 304}
+  bottom: {bo: 304, delta: [0.7, 0.93, 1.1, 1.3]}
+
+fit:
+  min_aspect_ratio: 5  # tether length over thickness L/(2r) of the states in the fit
+  bootstrap: 2000
+
 benchmarks:
   bie:
-    repeats: 5          # timing repeats; the median is reported
-    quick: false        # true: only the 4 coarsest resolutions per variant
+    repeats: 5
+    quick: false

@@ -1,7 +1,71 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: configuration of the tether reproduction workflow
 type: object
+definitions:
+  positive: {type: number, exclusiveMinimum: 0}
 properties:
+  steady:
+    description: settings of every `tether steady` job
+    type: object
+    properties:
+      order: {type: integer, minimum: 6}
+      mesh_tol: {$ref: "#/definitions/positive"}
+      tol: {$ref: "#/definitions/positive"}
+      max_panels: {type: integer, minimum: 4}
+      bo_step: {$ref: "#/definitions/positive"}
+    required: [order, mesh_tol, tol, max_panels, bo_step]
+    additionalProperties: false
+  chains:
+    description: continuation chains, one per excess area; each Bo is one job
+    type: array
+    minItems: 1
+    items:
+      type: object
+      properties:
+        delta: {$ref: "#/definitions/positive"}
+        bo:
+          type: array
+          minItems: 1
+          items: {type: number, minimum: 0}
+      required: [delta, bo]
+      additionalProperties: false
+  fig1:
+    type: object
+    properties:
+      enabled: {type: boolean}
+      delta: {$ref: "#/definitions/positive"}
+      bo: {type: number, minimum: 0}
+      t_end: {type: [number, "null"]}
+    required: [enabled, delta, bo]
+  fig2:
+    type: object
+    properties:
+      delta: {$ref: "#/definitions/positive"}
+      bo: {type: array, items: {type: number, minimum: 0}, minItems: 1}
+    required: [delta, bo]
+  fig3:
+    type: object
+    properties:
+      top:
+        type: object
+        properties:
+          delta: {$ref: "#/definitions/positive"}
+          bo: {type: number, minimum: 0}
+        required: [delta, bo]
+      bottom:
+        type: object
+        properties:
+          bo: {type: number, minimum: 0}
+          delta: {type: array, items: {$ref: "#/definitions/positive"}, minItems: 1}
+        required: [bo, delta]
+    required: [top, bottom]
+  fit:
+    type: object
+    properties:
+      min_aspect_ratio: {type: number, minimum: 0}
+      bootstrap: {type: integer, minimum: 10}
+      lambda_tolerance: {$ref: "#/definitions/positive"}
+    required: [min_aspect_ratio, bootstrap]
   benchmarks:
     type: object
     properties:
@@ -13,4 +77,4 @@ properties:
         required: [repeats, quick]
         additionalProperties: false
     required: [bie]
-required: [benchmarks]
+required: [steady, chains, fig1, fig2, fig3, fit, benchmarks]

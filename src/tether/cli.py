@@ -190,8 +190,9 @@ def build_parser():
     p.add_argument("--mesh-tol", type=_number("--mesh-tol", 0.0, strict=True), default=1e-10,
                    help="panel refinement tolerance on the Legendre tails of psi, H, gamma "
                    "(default 1e-10)")
-    p.add_argument("--tol", type=_number("--tol", 0.0, strict=True), default=1e-10,
-                   help="outer-iteration tolerance on the traction change (default 1e-10)")
+    p.add_argument("--tol", type=_number("--tol", 0.0, strict=True), default=1e-9,
+                   help="outer-iteration tolerance on the relative change of traction and "
+                   "state (default 1e-9; the first-kind traction solve is noisy at ~1e-10)")
     p.add_argument("--max-panels", type=_int_at_least("--max-panels", 4), default=240,
                    help="refuse shapes that need more panels (default 240)")
     p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None)

@@ -13,6 +13,8 @@ Layout of a ``tether steady`` file:
 * group ``solver``: the collocation state (``breaks``, ``X``, ``t_n``, ``t_tau``, attribute
   ``n``) from which a state is reloaded exactly (seeds), the settings as attributes, and
   the outer-iteration history as datasets (``history/<column>``);
+* group ``solver/previous`` (optional): the state before this one on the continuation path,
+  on this mesh, for the secant predictor of a continuation seeded by this file;
 * group ``path`` (optional): the continuation path that led here (delta, bo, seconds).
 
 Files are written to ``<name>.tmp-<pid>`` and renamed: a reader never sees half a file.
@@ -85,6 +87,16 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
             g.create_dataset("t_n", data=state.t_n)
             g.create_dataset("t_tau", data=state.t_tau)
             g.attrs["settings"] = json.dumps(asdict(settings))
+            prev = info.get("previous")
+            if prev is not None:
+                # the state before this one on the continuation path, on this mesh: the
+                # secant predictor of a continuation seeded by this file
+                pg = g.create_group("previous")
+                pg.attrs["delta"] = prev.delta
+                pg.attrs["bo"] = prev.bond
+                pg.create_dataset("X", data=prev.X)
+                pg.create_dataset("t_n", data=prev.t_n)
+                pg.create_dataset("t_tau", data=prev.t_tau)
             hist = info.get("history", [])
             if hist:
                 h = g.create_group("history")
@@ -104,7 +116,11 @@ def read_state(path):
     """The :class:`~tether.steady.SteadyState` stored in a ``tether steady`` file."""
     from .steady import SteadyState
 
-    with h5py.File(path, "r") as f:
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise ValueError(f"{path} is not a tether steady file (not HDF5: {exc})") from exc
+    with f:
         if f.attrs.get("format") != FORMAT:
             raise ValueError(f"{path} is not a tether steady file (format "
                              f"{f.attrs.get('format')!r})")
@@ -113,6 +129,12 @@ def read_state(path):
                             breaks=g["breaks"][()], n=int(g.attrs["n"]), X=g["X"][()],
                             t_n=g["t_n"][()], t_tau=g["t_tau"][()],
                             drag=float(f.attrs["drag"]))
+        if "previous" in g:
+            pg = g["previous"]
+            state.info["previous"] = SteadyState(
+                delta=float(pg.attrs["delta"]), bond=float(pg.attrs["bo"]),
+                breaks=state.breaks, n=state.n, X=pg["X"][()], t_n=pg["t_n"][()],
+                t_tau=pg["t_tau"][()])
     return state
 
 

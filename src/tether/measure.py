@@ -57,14 +57,28 @@ class Profile:
 
 
 def _crossings(f, s, value, direction):
-    """Roots of f(s) = value on the sample grid s; direction +1 up, -1 down, 0 both."""
+    """Roots of f(s) = value on the sample grid s; direction +1 up, -1 down, 0 both.
+
+    A crossing is a change of sign of f - value between two samples.  Samples where
+    f - value is exactly zero are skipped when the signs are compared: a run of them between
+    opposite signs is one crossing, placed at the run's first sample (f may equal the value
+    exactly at a grid point, or on a whole interval: psi = pi/2 to the last bit along a
+    uniform tube); a run between equal signs is a touch, not a crossing.
+    """
     v = f(s) - value
+    sg = np.sign(v)
+    idx = np.nonzero(sg)[0]
     out = []
-    for i in np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]:
-        up = v[i + 1] > v[i]
-        if direction == 0 or (direction > 0) == up:
-            out.append(brentq(lambda x: f(x) - value, s[i], s[i + 1], xtol=1e-14,
-                              rtol=1e-14))
+    for a, b in zip(idx[:-1], idx[1:]):
+        if sg[a] == sg[b]:
+            continue
+        up = sg[b] > 0
+        if not (direction == 0 or (direction > 0) == up):
+            continue
+        if b == a + 1:
+            out.append(brentq(lambda x: f(x) - value, s[a], s[b], xtol=1e-14, rtol=1e-14))
+        else:
+            out.append(float(s[a + 1]))
     return np.array(out)
 
 

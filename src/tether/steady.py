@@ -62,12 +62,13 @@ class SteadySettings:
     initial_panels: int = 12    # panels of the first (Bo = 0) mesh
     max_panels: int = 240       # refuse to refine beyond this
     max_panel_length: float = 0.125   # in sigma = s / L
-    mesh_tol: float = 1e-9      # Legendre tail of psi, H, gamma relative to their range
-    tol: float = 1e-10          # outer iteration: relative change of traction and state
+    mesh_tol: float = 1e-10     # Legendre tail of psi, H, gamma relative to max(range, 1)
+    tol: float = 1e-9           # outer iteration: relative change of traction and state
+    #                             (the traction of the first-kind solve is noisy at ~1e-10)
     newton_tol: float = 1e-12   # inner Newton: max |dX| relative to the state scale
     max_outer: int = 80
     max_newton: int = 30
-    anderson: int = 6
+    anderson: int = 12
 
 
 @dataclass
@@ -433,6 +434,9 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
     """
     settings = settings or SteadySettings()
     _check_inputs(delta, bond)
+    if settings.initial_panels > settings.max_panels:
+        raise ValueError(f"max_panels={settings.max_panels} is below initial_panels="
+                         f"{settings.initial_panels}")
     t_start = time.perf_counter()
     if seed is None:
         mesh, X = spheroid_guess(delta, settings)
@@ -441,6 +445,9 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
         if seed.n != settings.n:
             raise ValueError(f"seed has {seed.n} nodes per panel, settings {settings.n}")
         mesh, X, t_n, t_tau = seed.mesh, seed.X.copy(), seed.t_n, seed.t_tau
+        if mesh.n_panels > settings.max_panels:
+            raise ResolutionError(f"the seed has {mesh.n_panels} panels, more than "
+                                  f"max_panels={settings.max_panels}")
     if t_n is None:
         t_n, t_tau, *_ = rigid_traction_at_nodes(mesh, X)
     history = []
@@ -529,14 +536,17 @@ def independent_checks(state, op=None, mer=None):
     res_r = np.max(np.abs(u[:N]))
     res_z = np.max(np.abs(u[N:] - U))
     U_fb = -state.bond * mer.volume() / state.drag if np.isfinite(state.drag) else np.nan
+    positions = Meridian.from_nodes(mer.r, mer.z, validate=False)
     return dict(
         residual=float(max(res_r, res_z) / scale) if state.bond > 0 else float(
             max(res_r, res_z)),
         force_balance_velocity=float(U_fb),
         force_balance_error=float(abs(U - U_fb) / scale) if state.bond > 0 else float(
             abs(U - U_fb)),
-        area_rel_error=float(abs(mer.area() - state.area) / state.area),
-        volume_rel_error=float(abs(mer.volume() - VOLUME) / VOLUME),
+        # from the node positions alone (spectral derivatives), not from the collocation
+        # unknowns whose end values enforce A and V: an independent check
+        area_rel_error=float(abs(positions.area() - state.area) / state.area),
+        volume_rel_error=float(abs(positions.volume() - VOLUME) / VOLUME),
         n_nodes=int(mer.n_nodes))
 
 
@@ -549,16 +559,44 @@ class ContinuationError(ConvergenceError):
         self.last_state = last_state
 
 
-def _walk(state, target, which, settings, step, min_step, max_step, progress, path):
-    """Continue ``state`` in one parameter ('bond' or 'delta') up or down to ``target``."""
+def _predict(state, prev, which, nxt):
+    """Secant predictor: extrapolate shape and traction of ``state`` (and the previous state
+    on the path, ``prev``) to the parameter value ``nxt``.  Returns a seed state."""
+    if prev is None:
+        return state
+    cur, old = getattr(state, which), getattr(prev, which)
+    if abs(cur - old) < 1e-14:
+        return state
+    p = prev if np.array_equal(prev.breaks, state.breaks) else remesh_state(prev,
+                                                                             state.breaks)
+    f = (nxt - cur) / (cur - old)
+    guess = replace(state, X=state.X + f * (state.X - p.X),
+                    t_n=state.t_n + f * (state.t_n - p.t_n),
+                    t_tau=state.t_tau + f * (state.t_tau - p.t_tau), info={})
+    lay = guess.layout
+    if not _admissible(lay, guess.X):
+        return state
+    return guess
+
+
+def _walk(state, target, which, settings, step, min_step, max_step, progress, path,
+          prev=None):
+    """Continue ``state`` in one parameter ('bond' or 'delta') up or down to ``target``.
+
+    Uses a secant predictor from ``prev`` (the state before ``state`` on the path, same
+    other parameter) when available.  Returns (state, step, prev)."""
     current = getattr(state, which)
+    if prev is not None and abs(getattr(prev, "delta" if which == "bond" else "bond")
+                                - getattr(state, "delta" if which == "bond" else "bond")) > 1e-12:
+        prev = None
     while abs(target - current) > 1e-12 * max(1.0, abs(target)):
         direction = np.sign(target - current)
         nxt = current + direction * min(step, abs(target - current))
         delta = nxt if which == "delta" else state.delta
         bond = nxt if which == "bond" else state.bond
         try:
-            new = solve_state(delta, bond, seed=state, settings=settings)
+            new = solve_state(delta, bond, seed=_predict(state, prev, which, nxt),
+                              settings=settings)
         except (ConvergenceError, ResolutionError) as exc:
             if isinstance(exc, ResolutionError):
                 raise
@@ -581,10 +619,11 @@ def _walk(state, target, which, settings, step, min_step, max_step, progress, pa
             progress(f"Delta {new.delta:.6g} Bo {new.bond:.6g}: U = {new.velocity:.10g}, "
                      f"{info['outer_iterations']} outer iterations, {new.mesh.n_panels} "
                      f"panels, residual {info['residual']:.1e}, {info['wall_seconds']:.2f} s")
+        prev = state
         state, current = new, nxt
         if info["outer_iterations"] <= 14:
             step = min(step * 1.5, max_step)
-    return state, step
+    return state, step, prev
 
 
 def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_step=0.05,
@@ -599,6 +638,7 @@ def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_st
     settings = settings or SteadySettings()
     _check_inputs(delta, bond)
     path = []
+    prev = None
     if seed is None:
         state = solve_state(delta, 0.0, settings=settings)
         path.append(dict(delta=delta, bo=0.0, seconds=state.info["wall_seconds"],
@@ -609,9 +649,10 @@ def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_st
                      f"{state.info['wall_seconds']:.2f} s")
     else:
         state = seed
+        prev = seed.info.get("previous")
         if abs(seed.delta - delta) > 1e-12:
-            state, _ = _walk(state, delta, "delta", settings, delta_step, delta_step / 64,
-                             4 * delta_step, progress, path)
+            state, _, prev = _walk(state, delta, "delta", settings, delta_step,
+                                   delta_step / 64, 4 * delta_step, progress, path, prev)
     if abs(state.bond - bond) > 1e-12 * max(1.0, bond) or not path:
         if abs(state.bond - bond) <= 1e-12 * max(1.0, bond):
             # same parameters as the seed: re-solve with these settings (fresh checks)
@@ -620,6 +661,9 @@ def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_st
                              outer_iterations=state.info["outer_iterations"],
                              panels=state.mesh.n_panels, velocity=state.velocity))
         else:
-            state, _ = _walk(state, bond, "bond", settings, bond_step, min_bond_step,
-                             max_bond_step, progress, path)
+            state, _, prev = _walk(state, bond, "bond", settings, bond_step, min_bond_step,
+                                   max_bond_step, progress, path, prev)
+    if prev is not None and abs(prev.delta - state.delta) < 1e-12 and prev.bond != state.bond:
+        # kept for the secant predictor of whoever continues from this state
+        state.info["previous"] = remesh_state(prev, state.breaks)
     return state, path

@@ -1,0 +1,40 @@
+"""Cost table of the stationary jobs from Snakemake's ``benchmark:`` records.
+
+Usage: python -m tether.runtime OUT.csv BENCHMARK_DIR STATE.h5 [STATE.h5 ...]
+For each state file data/states/d<delta>/bo<bo>.h5 the record BENCHMARK_DIR/d<delta>_bo<bo>.tsv
+(wall seconds, max RSS, CPU time; they include Python start-up and the numba cache load)
+is joined with the solver's own timings stored in the HDF5 file (continuation_seconds,
+continuation_steps, n_nodes, outer_iterations).
+"""
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from .io import read_attrs
+from .tables import write_csv
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    out, bench_dir, states = argv[0], Path(argv[1]), argv[2:]
+    rows = []
+    for p in states:
+        p = Path(p)
+        a = read_attrs(p)
+        rec = dict(delta=a["delta"], bo=a["bo"], n_nodes=a["n_nodes"],
+                   continuation_steps=a.get("continuation_steps"),
+                   solver_seconds=a.get("continuation_seconds"),
+                   last_step_seconds=a["wall_seconds"], outer_iterations=a["outer_iterations"])
+        tsv = bench_dir / f"{p.parent.name}_{p.stem}.tsv"
+        if tsv.exists():
+            b = pd.read_csv(tsv, sep="\t").iloc[-1]
+            rec.update(job_seconds=float(b["s"]), max_rss_mb=float(b["max_rss"]),
+                       cpu_seconds=float(b["cpu_time"]))
+        rows.append(rec)
+    write_csv(pd.DataFrame(rows).sort_values(["delta", "bo"]), out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

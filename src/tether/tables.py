@@ -1,0 +1,49 @@
+"""Table of the stationary states: one row per HDF5 file of ``tether steady``.
+
+Usage: python -m tether.tables OUT.csv STATE.h5 [STATE.h5 ...]
+Columns: every scalar root attribute of the files (delta, bo, velocity, tether_radius, ...,
+the alternative measurements, residuals, timings, version) plus ``file``.  Rows are
+sorted by (delta, bo).  Written atomically.
+"""
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .io import read_attrs
+
+
+def build_table(paths):
+    rows = []
+    for p in paths:
+        a = read_attrs(p)
+        row = {k: v for k, v in a.items() if np.ndim(v) == 0}
+        row["file"] = str(p)
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    if len(df):
+        df = df.sort_values(["delta", "bo"]).reset_index(drop=True)
+    return df
+
+
+def write_csv(df, out):
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f"{out.name}.tmp-{os.getpid()}")
+    df.to_csv(tmp, index=False)
+    os.replace(tmp, out)
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    write_csv(build_table(argv[1:]), argv[0])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

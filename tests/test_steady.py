@@ -1,0 +1,259 @@
+"""The stationary solver (tether.steady): exact limits, independent checks, convergence, errors.
+
+Fast tests (~20 s on one core) use states at Bo <= 100; the mesh-convergence study at the
+tethered state (Delta, Bo) = (0.93, 304) is marked slow (~25 s).
+"""
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from tether import io, membrane, steady
+from tether import shape_equation as se
+from tether.measure import measure, profile_from_state
+from tether.meridian import Meridian
+from tether.shapes import spheroid
+
+from conftest import observed_order
+
+MEASURED = ("tether_radius", "tether_length", "daughter_radius", "junction_tension",
+            "daughter_tension", "mother_radius")
+
+
+@pytest.fixture(scope="module")
+def helfrich():
+    """The Bo = 0 state at Delta = 0.93 from the spheroid guess (~0.5 s)."""
+    return steady.solve_state(0.93, 0.0)
+
+
+@pytest.fixture(scope="module")
+def bo100():
+    """(0.93, 100) by continuation from Bo = 0 (~4.5 s)."""
+    return steady.continuation(0.93, 100.0)
+
+
+# ------------------------------------------------------------------ (a) sphere limit
+def test_sphere_limit():
+    # As Delta -> 0 the vesicle settles like a rigid sphere: U -> -(2/9) Bo and
+    # gamma = gamma0 - (Bo/3) z (BRIEF.md section 4).  The deformation amplitude scales as
+    # sqrt(Delta) (excess area ~ amplitude^2) and the corrections are first order in it.
+    # measured at Bo = 10, Delta = 0.02, 0.01, 0.005: |U/U_sphere - 1| = 1.13e-2, 8.2e-3,
+    # 5.9e-3 (order 0.47 in Delta); |slope/(-Bo/3) - 1| = 8.8e-3, 6.0e-3, 4.2e-3 (order 0.53);
+    # non-linear part of gamma(z) 5.6e-3, 3.9e-3, 2.8e-3 of the linear variation (order 0.50)
+    bo = 10.0
+    deltas = np.array([0.02, 0.01, 0.005])
+    dU, dslope, nonlin = [], [], []
+    for d in deltas:
+        st = steady.solve_state(d, bo)
+        z = st.nodes[..., se.Z].ravel()
+        g = st.nodes[..., se.GAMMA].ravel()
+        slope, icpt = np.polyfit(z, g, 1)
+        dU.append(abs(st.velocity / (-2.0 * bo / 9.0) - 1))
+        dslope.append(abs(slope / (-bo / 3.0) - 1))
+        nonlin.append(np.max(np.abs(g - (slope * z + icpt))) / (bo / 3.0 * np.ptp(z)))
+        assert st.info["residual"] < 1e-8 and st.info["force_balance_error"] < 1e-10
+    for name, dev, coef in (("U", dU, 0.1), ("slope", dslope, 0.08), ("nonlinear", nonlin, 0.05)):
+        dev = np.array(dev)
+        assert np.all(np.diff(dev) < 0), (name, dev)
+        assert np.all(dev < coef * np.sqrt(deltas)), (name, dev)
+        p = observed_order(deltas, dev)
+        assert 0.4 < p < 0.6, (name, p, dev)
+
+
+# ------------------------------------------------------------------ (b) Bo = 0
+def test_bo_zero_is_a_helfrich_equilibrium(helfrich):
+    st = helfrich
+    assert abs(st.velocity) < 1e-12                         # measured 2.9e-17
+    g = st.nodes[..., se.GAMMA]
+    assert np.ptp(g) < 1e-12 * max(1.0, abs(g.mean()))     # uniform tension (8.9e-16)
+    # A and V: the solver's own integrals, and from the node positions alone
+    assert st.info["area_rel_error"] < 1e-12 and st.info["volume_rel_error"] < 1e-12
+    mer = st.meridian()
+    from_nodes = Meridian.from_nodes(mer.r, mer.z)
+    assert abs(from_nodes.area() / st.area - 1) < 1e-12
+    assert abs(from_nodes.volume() / steady.VOLUME - 1) < 1e-12
+    # the shape equation, rebuilt from r, z by tether.membrane: -f_n = c (U = Bo = 0);
+    # measured max |f_n + c| = 2.7e-8 against |c| = 10.2
+    f_n, f_tau = membrane.membrane_force(mer, g)
+    assert np.max(np.abs(f_n + st.pressure)) < 1e-6 * abs(st.pressure)
+    assert np.max(np.abs(f_tau)) < 1e-10
+    assert st.info["residual"] < 1e-8                      # |S Df| (absolute at Bo = 0)
+    # prolate, up-down symmetric, and below the bending energy of the prolate spheroid of
+    # the same A and V (measured E_b = 29.973 against 30.691; sphere 8 pi = 25.13)
+    r, z = st.nodes[..., se.R].ravel(), st.nodes[..., se.Z].ravel()
+    assert np.max(np.abs(r - r[::-1])) < 1e-12
+    assert np.max(np.abs(z + z[::-1] - z.max() - z.min())) < 1e-12
+    assert np.ptp(z) > 2 * r.max()
+    a, b = steady.prolate_axes(st.area)
+    eb = membrane.bending_energy(mer)
+    assert 8 * np.pi < eb < membrane.bending_energy(spheroid(a, b))
+
+
+# ------------------------------------------------------------------ (c) force balance
+def test_force_balance_and_independent_residual(bo100):
+    st, path = bo100
+    info = st.info
+    # U from regularity at the rear pole against -Bo V / D from the boundary-integral
+    # drag of the final shape: measured 5.8e-15
+    assert info["force_balance_error"] < 1e-10
+    V = st.meridian().volume()
+    assert abs(st.velocity - (-100.0 * V / st.drag)) < 1e-10 * abs(st.velocity)
+    # single layer applied to Df rebuilt by tether.membrane gives U e_z on S: measured 3.3e-9
+    assert info["residual"] < 1e-7
+    assert info["area_rel_error"] < 1e-12 and info["volume_rel_error"] < 1e-12
+    assert info["outer_iterations"] == len(info["history"])
+    assert [p["bo"] for p in path][0] == 0.0 and path[-1]["bo"] == 100.0
+    # settles downward, faster than nothing and slower than the drop of Hadamard-Rybczynski
+    assert -4.0 / 15.0 * 100 < st.velocity < 0
+
+
+# ------------------------------------------------------------------ (e) bad input
+@pytest.mark.parametrize("delta, bond, word", [
+    (0.0, 10.0, "delta"), (-0.5, 10.0, "delta"), (np.nan, 10.0, "delta"),
+    (0.93, -1.0, "bond"), (0.93, np.nan, "bond"), (np.inf, 1.0, "delta")])
+def test_bad_parameters_raise_value_error(delta, bond, word):
+    with pytest.raises(ValueError, match=word):
+        steady.solve_state(delta, bond)
+    with pytest.raises(ValueError, match=word):
+        steady.continuation(delta, bond)
+
+
+def test_seed_with_other_panel_order_is_refused(helfrich):
+    with pytest.raises(ValueError, match="nodes per panel"):
+        steady.solve_state(0.93, 0.0, seed=helfrich, settings=steady.SteadySettings(n=12))
+
+
+def test_too_few_panels_raise_resolution_error(bo100):
+    st, _ = bo100
+    tight = replace(steady.SteadySettings(), mesh_tol=1e-13, max_panels=st.mesh.n_panels)
+    with pytest.raises(steady.ResolutionError, match="max_panels"):
+        steady.solve_state(st.delta, st.bond, seed=st, settings=tight)
+
+
+def test_max_panels_below_the_initial_mesh_is_refused():
+    with pytest.raises(ValueError, match="max_panels"):
+        steady.solve_state(0.93, 0.0, settings=steady.SteadySettings(max_panels=4))
+
+
+def _cli(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "tether.cli", "steady", *args],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize("args, word", [
+    (["--delta", "0", "--bo", "10"], "--delta"), (["--delta", "nan", "--bo", "10"], "--delta"),
+    (["--delta", "0.93", "--bo", "-1"], "--bo"), (["--delta", "0.93", "--bo", "inf"], "--bo")])
+def test_cli_bad_input_names_the_parameter(tmp_path, args, word):
+    out = tmp_path / "x.h5"
+    proc = _cli(*args, "--out", str(out), "--quiet")
+    assert proc.returncode == 2 and word in proc.stderr and "Traceback" not in proc.stderr
+    assert not out.exists()
+
+
+def test_cli_impossible_resolution_fails_cleanly(tmp_path):
+    # mesh_tol 1e-15 cannot be met within 20 panels: exit 3, a diagnosis, nothing written
+    out = tmp_path / "state.h5"
+    proc = _cli("--delta", "0.93", "--bo", "0", "--mesh-tol", "1e-15", "--max-panels", "20",
+                "--out", str(out), "--quiet")
+    assert proc.returncode == 3, proc.stderr
+    assert "no stationary state written" in proc.stderr and "max_panels" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_bad_seed_is_an_input_error(tmp_path):
+    seed = tmp_path / "seed.h5"
+    seed.write_text("not a state\n")
+    proc = _cli("--delta", "0.93", "--bo", "10", "--seed", str(seed), "--out",
+                str(tmp_path / "o.h5"), "--quiet")
+    assert proc.returncode == 2 and "--seed" in proc.stderr
+    assert not (tmp_path / "o.h5").exists()
+
+
+# ------------------------------------------------------------------ (f) seeds
+def test_continuation_from_a_seed_file_reproduces_the_direct_path(tmp_path, bo100):
+    direct, _ = bo100
+    st60, _ = steady.continuation(0.93, 60.0)
+    seed_file = tmp_path / "seed60.h5"
+    io.write_state(seed_file, st60, measure(profile_from_state(st60)), steady.SteadySettings())
+    seeded, path = steady.continuation(0.93, 100.0, seed=io.read_state(seed_file))
+    assert path[0]["bo"] > 60.0 and path[-1]["bo"] == 100.0
+    # measured: |dU/U| = 6e-15, mother radius 5e-15 (same mesh, same tolerances)
+    assert abs(seeded.velocity / direct.velocity - 1) < 1e-9
+    m1, m2 = measure(profile_from_state(direct)), measure(profile_from_state(seeded))
+    for k in ("mother_radius", "shape_aspect_ratio"):
+        assert abs(m1[k] / m2[k] - 1) < 1e-9, k
+    assert seeded.info["residual"] < 1e-7
+    # and through the command line, from the same seed file
+    out = tmp_path / "cli100.h5"
+    proc = _cli("--delta", "0.93", "--bo", "100", "--seed", str(seed_file), "--out", str(out),
+                "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    attrs = io.read_attrs(out)
+    assert abs(attrs["velocity"] / direct.velocity - 1) < 1e-9
+    assert attrs["seed"] == str(seed_file) and attrs["residual"] < 1e-7
+    assert list(tmp_path.glob("*.tmp-*")) == []
+
+
+# ------------------------------------------------------------------ (d) mesh convergence
+@pytest.fixture(scope="module")
+def tethered_states():
+    """(0.93, 304) by continuation at mesh_tol 1e-8, then re-solved on finer meshes."""
+    coarse = replace(steady.SteadySettings(), mesh_tol=1e-8)
+    st, path = steady.continuation(0.93, 304.0, settings=coarse)
+    states = {1e-8: st}
+    for tol in (1e-10, 1e-12):
+        states[tol] = steady.solve_state(0.93, 304.0, seed=st,
+                                         settings=replace(coarse, mesh_tol=tol))
+    return states, path
+
+
+@pytest.mark.slow
+def test_mesh_convergence_at_the_tethered_state(tethered_states):
+    # measured (panels 19 / 23 / 29): relative differences to the finest mesh at mesh_tol
+    # 1e-8: U 1.4e-12, r 1.2e-11, L 2.8e-11, R2 2.0e-11, gamma_j 2.3e-11, gamma2 2.7e-10;
+    # 1e-10: all <= 1.7e-11 (the floor of the first-kind traction solve and of the
+    # measurements).  The independent residual follows the mesh: 8.0e-7, 4.7e-9, 1.8e-10.
+    states, path = tethered_states
+    tols = sorted(states, reverse=True)
+    vals = {}
+    for tol in tols:
+        st = states[tol]
+        m = measure(profile_from_state(st))
+        assert m["has_tether"], tol
+        vals[tol] = np.array([st.velocity] + [m[k] for k in MEASURED])
+        assert st.info["force_balance_error"] < 1e-10
+        assert st.info["area_rel_error"] < 1e-12 and st.info["volume_rel_error"] < 1e-12
+        # A and V from the node positions alone (the issue's target 1e-10): measured 2.9e-13
+        # and 9.2e-14 at mesh_tol 1e-8, 1e-16 at 1e-12
+        mer = st.meridian()
+        nodes_only = Meridian.from_nodes(mer.r, mer.z, validate=False)
+        assert abs(nodes_only.area() / st.area - 1) < 1e-10
+        assert abs(nodes_only.volume() / steady.VOLUME - 1) < 1e-10
+    panels = [states[t].mesh.n_panels for t in tols]
+    assert panels == sorted(panels) and panels[0] < panels[-1]
+    d_coarse = np.abs(vals[tols[0]] / vals[tols[-1]] - 1)
+    d_fine = np.abs(vals[tols[1]] / vals[tols[-1]] - 1)
+    assert np.all(d_fine < 1e-6), d_fine          # the issue's target is 1e-5
+    assert np.all(d_coarse < 1e-6), d_coarse
+    # the differences shrink or sit at the floor of ~1e-10
+    assert np.all((d_fine <= d_coarse) | (d_fine < 1e-10)), (d_coarse, d_fine)
+    res = [states[t].info["residual"] for t in tols]
+    assert res[0] > res[1] > res[2] and res[2] < 1e-8
+    assert observed_order(tols, res) > 0.5        # measured 0.91 in mesh_tol
+    # the tethered shape of the paper's Fig. 3: a thin tether and a small daughter
+    m = measure(profile_from_state(states[tols[-1]]))
+    assert 0.02 < m["tether_radius"] < 0.06 and m["daughter_radius"] < 0.2
+    assert 0.8 < 2 * m["tether_radius"] ** 2 * m["junction_tension"] < 1.0
+    assert m["daughter_tension"] < 0
+
+
+@pytest.mark.slow
+def test_thin_tether_too_fine_for_max_panels(tethered_states):
+    states, _ = tethered_states
+    st = states[1e-8]
+    tight = replace(steady.SteadySettings(), mesh_tol=1e-12, max_panels=st.mesh.n_panels + 2)
+    with pytest.raises(steady.ResolutionError, match="thinnest radius"):
+        steady.solve_state(0.93, 304.0, seed=st, settings=tight)
