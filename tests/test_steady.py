@@ -257,3 +257,40 @@ def test_thin_tether_too_fine_for_max_panels(tethered_states):
     tight = replace(steady.SteadySettings(), mesh_tol=1e-12, max_panels=st.mesh.n_panels + 2)
     with pytest.raises(steady.ResolutionError, match="thinnest radius"):
         steady.solve_state(0.93, 304.0, seed=st, settings=tight)
+
+
+@pytest.mark.slow
+def test_newton_krylov_rescue_through_the_frozen_traction_singularity():
+    # Delta = 0.8: near Bo = 258 the frozen-traction Newton has no nearby solution (its
+    # Jacobian is nearly singular) for any continuation step, so the fixed point alone
+    # stalls there although the family continues.  With the Newton-Krylov rescue of the
+    # full problem, continuation crosses it in steps of 25.
+    st, _ = steady.continuation(0.8, 250.0, settings=steady.SteadySettings(mesh_tol=1e-8))
+    plain = replace(steady.SteadySettings(mesh_tol=1e-8), newton_krylov=False)
+    with pytest.raises(steady.ContinuationError):
+        steady.continuation(0.8, 262.0, seed=st, settings=plain, bond_step=12.0,
+                            min_bond_step=2.0)
+    rescued, path = steady.continuation(0.8, 275.0, seed=st,
+                                        settings=steady.SteadySettings(mesh_tol=1e-8),
+                                        bond_step=25.0)
+    assert rescued.bond == 275.0
+    assert rescued.info["force_balance_error"] < 1e-10
+    assert rescued.info["residual"] < 1e-5
+
+
+def test_branch_guard_rejects_a_velocity_off_the_prediction():
+    # U along a branch is smooth in Bo; a step whose U leaves the prediction is a jump
+    class S:
+        def __init__(self, bond, velocity):
+            self.bond, self.velocity, self.delta = bond, velocity, 0.8
+    state, prev = S(25.0, -5.6391), S(20.0, -4.51)
+    guess = S(62.5, -14.10)          # secant prediction
+    steady._check_same_branch(state, prev, guess, S(62.5, -14.05), "bond", 62.5)
+    with pytest.raises(steady.BranchJump, match="left the branch"):
+        steady._check_same_branch(state, prev, guess, S(62.5, -13.048), "bond", 62.5)
+    # without a previous state the seed is scaled with Bo (3 %), from Bo = 0 the sphere (6 %)
+    steady._check_same_branch(state, None, state, S(30.0, -6.70), "bond", 30.0)
+    with pytest.raises(steady.BranchJump):
+        steady._check_same_branch(state, None, state, S(62.5, -13.048), "bond", 62.5)
+    with pytest.raises(steady.BranchJump):
+        steady._check_same_branch(S(0.0, 0.0), None, S(0.0, 0.0), S(25.0, -4.0), "bond", 25.0)

@@ -14,9 +14,16 @@ Algorithm (one state):
    11 boundary conditions (sparse LU, complex-step Jacobian);
 2. outer iteration on the traction: t <- t_rig(shape(t)), accelerated by Anderson mixing
    (type II, memory ``anderson``), until the relative change of t and of the state is
-   below ``tol``;
+   below ``tol`` (from the step-0 solution this takes a few iterations);
 3. mesh adaptation: panels whose Legendre tails of psi, H or gamma exceed ``mesh_tol`` are
    split, pairs of over-resolved panels are merged, and 1-2 are repeated.
+
+Rescue: when the frozen-traction Newton of step 1 finds no solution (its Jacobian nearly
+singular: e.g. Delta = 0.8 near Bo = 258, where the fixed point stalls although the family
+continues), the full problem R(X) = C(X, t_rig(X)) = 0 (traction recomputed by the boundary
+integral for every trial shape) is solved by Newton-Krylov (LGMRES preconditioned by the
+sparse LU of the frozen-traction Jacobian, unknowns scaled to O(1)), and steps 1-2 resume
+from its solution.
 
 Convergence is then checked independently of the solver's own equations: the membrane
 force of the final shape is recomputed by spectral differentiation of r(s), z(s)
@@ -46,6 +53,8 @@ from .rigid import ResistanceOperator, rigid_traction
 log = logging.getLogger("tether.steady")
 
 VOLUME = 4.0 * np.pi / 3.0
+KRYLOV_VERBOSE = False
+KRYLOV_INNER = 60
 
 
 class ConvergenceError(RuntimeError):
@@ -69,6 +78,8 @@ class SteadySettings:
     max_outer: int = 80
     max_newton: int = 30
     anderson: int = 12
+    newton_krylov: bool = True  # rescue by Newton-Krylov on the full problem
+    krylov_iterations: int = 40
 
 
 @dataclass
@@ -425,6 +436,54 @@ def _check_inputs(delta, bond):
         raise ValueError(f"bond (Bond number) must be >= 0, got {bond}")
 
 
+# ---------------------------------------------------------------------------- full Newton
+def newton_krylov_full(mesh, X, t_n, t_tau, delta, bond, max_iter=40):
+    """Newton-Krylov solve of the coupled problem C(X, t_rig(X)) = 0 on a fixed mesh.
+
+    Returns (X, t_n, t_tau, residual evaluations, seconds) or raises ConvergenceError.
+    """
+    from scipy.optimize import newton_krylov
+    from scipy.optimize import NoConvergence
+
+    problem = ShapeProblem(mesh, delta, bond)
+    lay = problem.layout
+    evaluations = [0]
+    # unknowns and residual rows scaled to O(1): components span r ~ 0.01 to gamma ~ 1e3,
+    # and the finite-difference Jacobian products of GMRES need uniform relative steps
+    xs = _state_scale(lay, X)
+    rs = np.concatenate([xs[:lay.n_colloc], np.ones(lay.size - lay.n_colloc)])
+
+    def residual(Y):
+        evaluations[0] += 1
+        Xt = Y * xs
+        if not _admissible(lay, Xt):
+            return np.full(lay.size, 1e6)
+        tn, tt, *_ = rigid_traction_at_nodes(mesh, Xt)
+        return problem.residual(Xt, tn, tt) / rs
+
+    ends, nodes, p = lay.split(X)
+    _, jy, jp = se.rhs_and_jacobians(nodes, t_n, t_tau, p, bond)
+    J = sp.vstack([collocation_jacobian(lay, jy, jp), problem.bc_matrix]).tocsc()
+    try:
+        lu = spla.splu(J)
+    except RuntimeError as exc:
+        raise ConvergenceError(f"Newton-Krylov: singular preconditioner ({exc})") from exc
+    M = spla.LinearOperator(J.shape, matvec=lambda v: lu.solve(v * rs) / xs)
+    t0 = time.perf_counter()
+    try:
+        with np.errstate(all="ignore"):
+            Ys = newton_krylov(residual, X / xs, inner_M=M, f_tol=1e-11, rdiff=1e-7,
+                               method="lgmres", inner_maxiter=KRYLOV_INNER, maxiter=max_iter,
+                               verbose=KRYLOV_VERBOSE)
+    except (NoConvergence, ValueError, np.linalg.LinAlgError) as exc:
+        raise ConvergenceError(f"Newton-Krylov on the full problem: {exc}"[:300]) from exc
+    Xs = Ys * xs
+    if not _admissible(lay, Xs):
+        raise ConvergenceError("Newton-Krylov on the full problem: inadmissible shape")
+    tn, tt, *_ = rigid_traction_at_nodes(mesh, Xs)
+    return Xs, tn, tt, evaluations[0], time.perf_counter() - t0
+
+
 # ---------------------------------------------------------------------------- one state
 def solve_state(delta, bond, seed=None, settings=None, progress=None):
     """The stationary state at (delta, bond), starting from ``seed`` (a SteadyState).
@@ -452,6 +511,7 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
         t_n, t_tau, *_ = rigid_traction_at_nodes(mesh, X)
     history = []
     bie_seconds = newton_seconds = 0.0
+    krylov = dict(used=False, evaluations=0, seconds=0.0, failure="")
     remeshes = 0
     total_outer = 0
     while True:
@@ -461,14 +521,36 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
         Pn = mesh.n_panels * mesh.n
         converged = False
         last_change = 1.0
+        level_start = (X.copy(), t_n.copy(), t_tau.copy())
         for outer in range(settings.max_outer):
             total_outer += 1
             t0 = time.perf_counter()
             # inexact inner solves: no need to converge the shape far below the outer error
             inner_tol = max(settings.newton_tol, 1e-3 * last_change)
-            X_new, its, nres = problem.newton(X, tvec[:Pn].reshape(mesh.nodes.shape),
-                                              tvec[Pn:].reshape(mesh.nodes.shape),
-                                              tol=inner_tol, max_iter=settings.max_newton)
+            try:
+                X_new, its, nres = problem.newton(X, tvec[:Pn].reshape(mesh.nodes.shape),
+                                                  tvec[Pn:].reshape(mesh.nodes.shape),
+                                                  tol=inner_tol, max_iter=settings.max_newton)
+            except ConvergenceError as exc:
+                # the frozen-traction problem has no nearby solution (nearly singular): solve
+                # the full problem by Newton-Krylov from this level's start, then go on
+                if krylov["used"] or krylov["failure"] or not settings.newton_krylov:
+                    raise
+                try:
+                    X, t_n_k, t_tau_k, nev, secs = newton_krylov_full(
+                        mesh, *level_start, delta, bond, settings.krylov_iterations)
+                except ConvergenceError as kexc:
+                    krylov["failure"] = str(kexc)[:200]
+                    raise ConvergenceError(f"{exc}; rescue by {kexc}") from kexc
+                krylov.update(used=True, evaluations=nev, seconds=secs)
+                if progress:
+                    progress(f"Bo {bond:g}: frozen-traction Newton failed ({exc}); "
+                             f"Newton-Krylov on the full problem converged ({nev} residuals, "
+                             f"{secs:.1f} s)")
+                tvec = np.concatenate([t_n_k.ravel(), t_tau_k.ravel()])
+                acc = Anderson(settings.anderson)
+                last_change = 1.0
+                continue
             t1 = time.perf_counter()
             t_n_new, t_tau_new, rig, op, mer = rigid_traction_at_nodes(mesh, X_new)
             t2 = time.perf_counter()
@@ -516,6 +598,8 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
                         t_n=t_n, t_tau=t_tau, drag=rig.drag)
     state.info = dict(history=history, outer_iterations=total_outer, remeshes=remeshes,
                       bie_seconds=bie_seconds, newton_seconds=newton_seconds,
+                      krylov_used=krylov["used"], krylov_evaluations=krylov["evaluations"],
+                      krylov_seconds=krylov["seconds"], krylov_failure=krylov["failure"],
                       traction_residual=rig.residual,
                       wall_seconds=time.perf_counter() - t_start)
     state.info.update(independent_checks(state, op, mer))
@@ -579,6 +663,37 @@ def _predict(state, prev, which, nxt):
     return guess
 
 
+class BranchJump(ConvergenceError):
+    """A continuation step converged to a state off the followed branch."""
+
+
+def _check_same_branch(state, prev, guess, new, which, nxt):
+    """Reject a step whose velocity leaves the predicted path of the branch.
+
+    Along a branch U(Bo) is smooth: with a secant predictor (previous state known) the
+    new U must agree with the prediction to 1 %, with the seed alone (U roughly
+    proportional to Bo) to 3 %, and from Bo = 0 with the sphere's -(2/9) Bo to 6 %.  Big
+    steps otherwise converge, now and then, to another family (a vesicle at Delta = 0.8 that
+    jumped from the prolate branch to one with an invaginated rear at Bo = 62.5 settled
+    7 % slower than predicted).
+    """
+    U = new.velocity
+    if which == "bond":
+        if prev is not None and guess is not state:
+            ref, tol = guess.velocity, 0.01
+        elif state.bond > 0:
+            ref, tol = state.velocity * nxt / state.bond, 0.03
+        else:
+            ref, tol = -2.0 / 9.0 * nxt, 0.06
+    else:
+        ref = guess.velocity if (prev is not None and guess is not state) else state.velocity
+        tol = 0.01 if guess is not state else 0.03
+    if abs(ref) > 0 and abs(U - ref) > tol * abs(ref):
+        raise BranchJump(
+            f"step to {which}={nxt:g} left the branch: U = {U:.6g} against the predicted "
+            f"{ref:.6g} ({abs(U / ref - 1):.1%} > {tol:.0%})")
+
+
 def _walk(state, target, which, settings, step, min_step, max_step, progress, path,
           prev=None):
     """Continue ``state`` in one parameter ('bond' or 'delta') up or down to ``target``.
@@ -594,9 +709,10 @@ def _walk(state, target, which, settings, step, min_step, max_step, progress, pa
         nxt = current + direction * min(step, abs(target - current))
         delta = nxt if which == "delta" else state.delta
         bond = nxt if which == "bond" else state.bond
+        guess = _predict(state, prev, which, nxt)
         try:
-            new = solve_state(delta, bond, seed=_predict(state, prev, which, nxt),
-                              settings=settings)
+            new = solve_state(delta, bond, seed=guess, settings=settings)
+            _check_same_branch(state, prev, guess, new, which, nxt)
         except (ConvergenceError, ResolutionError) as exc:
             if isinstance(exc, ResolutionError):
                 raise
