@@ -192,6 +192,49 @@ rule fig4_tension:
         "{input.fit} 2> {log}"
 
 
+rule evolve_fig1:
+    """Time-dependent settling from the prolate spheroid (resumes from its checkpoint)."""
+    output:
+        "data/evolve/fig1.h5",
+    params:
+        delta=FIG1["delta"],
+        bo=FIG1["bo"],
+        t_end=f"--t-end {FIG1['t_end']}" if FIG1.get("t_end") is not None else "",
+        tol=FIG1.get("tol", 5e-6),
+        snapshots=",".join(str(t) for t in FIG1.get("snapshots", [])),
+    log:
+        "logs/evolve_fig1.log",
+    benchmark:
+        f"{RUNTIME}/evolve_fig1.tsv"
+    threads: 1
+    priority: 10
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    conda:
+        ENV
+    shell:
+        "tether evolve --delta {params.delta} --bo {params.bo} --initial prolate {params.t_end} "
+        "--tol {params.tol} --snapshots {params.snapshots} --resume --threads {threads} "
+        "--out {output} 2> {log}"
+
+
+rule fig1_dynamics:
+    input:
+        evolve="data/evolve/fig1.h5",
+        steady=f"data/states/d{fmt(FIG1['delta'])}/bo{fmt(FIG1['bo'])}.h5",
+    output:
+        pdf="figures/fig1_dynamics.pdf",
+        png="figures/fig1_dynamics.png",
+    log:
+        "logs/fig1_dynamics.log",
+    conda:
+        ENV
+    shell:
+        "python figures/fig1_dynamics.py {output.pdf} {output.png} {input.evolve} "
+        "{input.steady} 2> {log}"
+
+
 rule bie_work_precision:
     """Drag error against wall time for rigid spheroids of aspect ratio 1-200."""
     output:

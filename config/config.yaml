@@ -34,10 +34,14 @@ chains:
   - {delta: 1.3, bo: [180, 220, 260, 304, 340]}
 
 fig1:                  # dynamics from a prolate shape (tether evolve)
-  enabled: false       # switched on once the time-dependent solver lands
+  enabled: true
   delta: 0.97
   bo: 490
-  t_end: null          # null: run until stationary
+  # the tether forms by t ~ 0.1; reaching the stationary state takes far longer (the tether
+  # lengthens by tangential membrane flow, see docs/dynamics.md): the default run stops here
+  t_end: 1.0
+  tol: 5.0e-6          # local error per step (R0); 1e-5 lets the area drift past 1e-6
+  snapshots: [0.0, 0.004, 0.016, 0.04, 0.1, 0.2, 0.4, 0.7, 1.0]
 
 fig2:                  # shapes at fixed Delta as Bo grows
   delta: 0.93

@@ -36,6 +36,8 @@ properties:
       delta: {$ref: "#/definitions/positive"}
       bo: {type: number, minimum: 0}
       t_end: {type: [number, "null"]}
+      tol: {$ref: "#/definitions/positive"}
+      snapshots: {type: array, items: {type: number, minimum: 0}}
     required: [enabled, delta, bo]
   fig2:
     type: object

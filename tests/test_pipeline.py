@@ -5,6 +5,7 @@ lambda fit and Figs. 2-4, and checks lambda against the paper's 0.684 within the
 tolerance written in config/ci.yaml (justified in the README).  Slow: a few minutes.
 """
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -27,8 +28,10 @@ def test_reduced_workflow_end_to_end(tmp_path):
         else:
             shutil.copy(src, tmp_path / item)
     snakemake = [sys.executable, "-m", "snakemake"]
+    # the rules call the `tether` console script installed next to this interpreter
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
     proc = subprocess.run(snakemake + ["--cores", "2", "--configfile", "config/ci.yaml"],
-                          cwd=tmp_path, capture_output=True, text=True)
+                          cwd=tmp_path, capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr[-4000:]
     ci = yaml.safe_load(open(ROOT / "config" / "ci.yaml"))
     fit = json.load(open(tmp_path / "data" / "fit" / "lambda.json"))
@@ -47,6 +50,6 @@ def test_reduced_workflow_end_to_end(tmp_path):
     (tmp_path / "figures" / "fig4_tension.pdf").unlink()
     proc = subprocess.run(snakemake + ["--cores", "1", "--configfile", "config/ci.yaml",
                                        "figures/fig4_tension.pdf"], cwd=tmp_path,
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "steady_state" not in proc.stdout + proc.stderr

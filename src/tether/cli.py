@@ -8,6 +8,9 @@ Subcommands:
 * ``tether steady --delta D --bo B --out FILE.h5 [--seed FILE.h5]``: one stationary
   settling vesicle, reached by continuation (from the seed, or from Bo = 0), written
   atomically to an HDF5 file (layout: :mod:`tether.io`).
+* ``tether evolve --delta D --bo B --initial {prolate,FILE.h5} [--t-end T] --out FILE.h5``:
+  the time-dependent settling from an initial shape (:mod:`tether.evolve`,
+  :mod:`tether.cli_evolve`), until stationary or T.
 
 Errors in the input are reported as one line naming the parameter, exit status 2.  A
 solver that does not converge exits with status 3, writes nothing at the output path and
@@ -198,6 +201,9 @@ def build_parser():
     p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=cmd_steady)
+
+    from .cli_evolve import add_evolve_parser
+    add_evolve_parser(sub)
     return parser
 
 

@@ -783,3 +783,68 @@ def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_st
         # kept for the secant predictor of whoever continues from this state
         state.info["previous"] = remesh_state(prev, state.breaks)
     return state, path
+
+
+# ---------------------------------------------------------------------------- other seeds
+def state_from_samples(delta, bond, s, r, z, gamma, velocity=0.0, panels=48, n=16):
+    """A collocation seed from a sampled meridian (s, r, z, gamma from the front pole).
+
+    Cubic splines in s give psi, c_m, H, Q = r dH/ds and the swept area and volume; the
+    pressure-like constant c is estimated from the normal balance with the rigid-body
+    traction of the sampled shape.  Meant as a starting point (e.g. the final state of a
+    time-dependent run): the solver converges it and adapts the panels.
+    """
+    from scipy.interpolate import CubicSpline
+
+    s = np.asarray(s, dtype=float)
+    L = float(s[-1] - s[0])
+    s = s - s[0]
+    rs, zs, gs = (CubicSpline(s, np.asarray(v, dtype=float)) for v in (r, z, gamma))
+    fine = np.linspace(0.0, L, 40001)
+    psi = np.unwrap(np.arctan2(zs(fine, 1), rs(fine, 1)))
+    psi -= psi[0]
+    ps = CubicSpline(fine, psi)
+    rf = rs(fine)
+    cm = ps(fine, 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cphi = np.where(rf > 1e-9 * L, np.sin(psi) / rf, cm)
+    Hf = -0.5 * (cm + cphi)
+    Qf = rf * CubicSpline(fine, Hf)(fine, 1)
+    da = 2.0 * np.pi * rf
+    dv = np.pi * rf ** 2 * np.sin(psi)
+    h = fine[1] - fine[0]
+    af = np.concatenate([[0.0], np.cumsum(0.5 * (da[1:] + da[:-1]) * h)])
+    vf = np.concatenate([[0.0], np.cumsum(0.5 * (dv[1:] + dv[:-1]) * h)])
+    mesh = Mesh(np.linspace(0.0, 1.0, panels + 1), n)
+
+    def at(sig):
+        sig = np.asarray(sig)
+        out = np.empty(sig.shape + (se.N_COMP,))
+        x = sig * L
+        out[..., se.R] = np.interp(x, fine, rf)
+        out[..., se.Z] = zs(x) - zs(0.0)
+        out[..., se.PSI] = np.interp(x, fine, psi)
+        out[..., se.H] = np.interp(x, fine, Hf)
+        out[..., se.Q] = np.interp(x, fine, Qf)
+        out[..., se.GAMMA] = gs(x)
+        out[..., se.AREA] = np.interp(x, fine, af)
+        out[..., se.VOL] = np.interp(x, fine, vf)
+        return out
+
+    lay = Layout(mesh, se.N_COMP, se.N_PARAM)
+    ends, nodes = at(mesh.breaks), at(mesh.nodes)
+    ends[0, [se.R, se.PSI, se.Q]] = 0.0
+    ends[-1, [se.R, se.Q]] = 0.0
+    ends[-1, se.PSI] = np.pi
+    X = lay.join(ends, nodes, np.array([L, velocity, 0.0]))
+    t_n, t_tau, *_ = rigid_traction_at_nodes(mesh, X)
+    # c from the normal balance at the nodes (median: robust to the noisy Lap_s H)
+    lap = np.interp(mesh.nodes * L, fine, CubicSpline(fine, Qf)(fine, 1) / np.maximum(rf, 1e-300))
+    Hn = nodes[..., se.H]
+    cphin = np.sin(nodes[..., se.PSI]) / nodes[..., se.R]
+    Kn = (-2.0 * Hn - cphin) * cphin
+    c_est = (-2.0 * nodes[..., se.GAMMA] * Hn + 2.0 * lap + 4.0 * Hn * (Hn ** 2 - Kn)
+             + bond * nodes[..., se.Z] - velocity * t_n)
+    X[lay.param_index(se.P_C)] = float(np.median(c_est))
+    return SteadyState(delta=delta, bond=bond, breaks=mesh.breaks, n=n, X=X, t_n=t_n,
+                       t_tau=t_tau)

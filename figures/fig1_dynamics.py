@@ -1,0 +1,55 @@
+"""Fig. 1: settling from a prolate shape, shapes at increasing times (time stamps in
+eta R0^3/kappa), with the stationary state of the same (Delta, Bo) for comparison.
+
+Usage: python figures/fig1_dynamics.py OUT.pdf OUT.png EVOLVE.h5 STEADY.h5
+Top: shapes to scale, side by side (front pole at the bottom); the last one in red is the
+stationary solution of `tether steady`.  Bottom: settling velocity U(t) and minimum radius
+against time, with the stationary values as dashed lines.
+"""
+import sys
+
+import h5py
+import numpy as np
+
+from _common import draw_shape, plt, read_profile, save
+
+
+def main(pdf, png, evolve, steady):
+    with h5py.File(evolve, "r") as f:
+        a = dict(f.attrs)
+        snaps = [(float(g.attrs["time"]), g["r"][()], g["z"][()])
+                 for _, g in sorted(f["snapshots"].items())]
+        hist = {k: f["history"][k][()] for k in ("time", "velocity", "min_radius")}
+    sa, _, rs, zs, _ = read_profile(steady)
+    fig = plt.figure(figsize=(9.0, 6.6))
+    ax = fig.add_axes([0.02, 0.36, 0.96, 0.6])
+    x = 0.0
+    for t, r, z in snaps:
+        draw_shape(ax, r, z - z[0], x0=x)
+        ax.text(x, -0.25, f"t = {t:.3g}", ha="center", va="top", fontsize=7)
+        x += 2.3
+    draw_shape(ax, rs, zs - zs[0], x0=x + 0.3, color="C3")
+    ax.text(x + 0.3, -0.25, "stationary\n(tether steady)", ha="center", va="top", fontsize=7,
+            color="C3")
+    ax.set_aspect("equal")
+    ax.axis("off")
+    status = "stationary" if a.get("stationary") else "not yet stationary"
+    ax.set_title(f"$\\Delta$ = {a['delta']:g}, Bo = {a['bo']:g}: settling from a prolate "
+                 f"spheroid (time in $\\eta R_0^3/\\kappa$; {status} at t = "
+                 f"{a['final_time']:.3g})", fontsize=9)
+    ax1 = fig.add_axes([0.08, 0.07, 0.38, 0.22])
+    ax1.plot(hist["time"], hist["velocity"], "k", lw=1)
+    ax1.axhline(sa["velocity"], color="C3", ls="--", lw=0.8)
+    ax1.set_xlabel("t")
+    ax1.set_ylabel("U")
+    ax2 = fig.add_axes([0.58, 0.07, 0.38, 0.22])
+    ax2.semilogy(hist["time"], hist["min_radius"], "k", lw=1)
+    if np.isfinite(sa.get("tether_radius", np.nan)):
+        ax2.axhline(sa["tether_radius"], color="C3", ls="--", lw=0.8)
+    ax2.set_xlabel("t")
+    ax2.set_ylabel("minimum radius")
+    save(fig, pdf, png)
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])

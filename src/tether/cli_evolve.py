@@ -1,0 +1,230 @@
+"""``tether evolve``: time-dependent settling from a prolate (or stored) shape.
+
+    tether evolve --delta D --bo B --initial {prolate,FILE.h5} [--t-end T] --out FILE.h5
+
+Without ``--t-end`` the run continues until the shape is stationary in the frame moving
+with the centroid (criterion in :mod:`tether.evolve`: max |(u - U e_z).n| <= stat_tol
+max(|U|, 1) on 3 consecutive steps).  Output (layout in :func:`tether.evolve.write_record`):
+groups ``snapshots/<k>`` (datasets s, r, z, tension; attribute time), ``history/<name>``
+(time, velocity, centroid, length, min_radius, bending_energy, area_rel_error,
+volume_rel_error, max_divergence, dt, ...), root attributes of the final state with the
+names ``tether steady`` writes plus stationary, final_time, area_drift, volume_drift,
+max_surface_divergence, wall_seconds.
+
+Checkpoints and resuming: while running, the whole record is written atomically every
+``--checkpoint-seconds`` to ``OUT.partial`` (never to OUT).  ``--resume`` continues from
+``OUT.partial`` when it exists, else from OUT itself if OUT is incomplete (a run stopped
+by a cap: attribute complete = False), provided it was made with the same delta, bo,
+initial and t-end (otherwise it is an error); without ``--resume`` a stale checkpoint is
+replaced.  On success OUT is written atomically and the checkpoint removed.
+
+Exit status: 0 done (stationary, or t_end reached); 2 bad input (one line naming the
+parameter); 3 the run became unstable or unresolvable (diagnosis on stderr; nothing
+written at OUT; the last checkpoint is kept for inspection); 4 a cap (--max-steps,
+--max-wall) was reached before t_end or stationarity: OUT is written with complete = False
+and can be continued with --resume.
+"""
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+
+def _number(name, low=None, strict=False):
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}")
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text}")
+        if low is not None and (v <= low if strict else v < low):
+            rel = ">" if strict else ">="
+            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {text}")
+        return v
+    return parse
+
+
+def _int_at_least(name, low):
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}")
+        if v < low:
+            raise argparse.ArgumentTypeError(f"{name} must be >= {low}, got {v}")
+        return v
+    return parse
+
+
+def _times(text):
+    try:
+        out = sorted(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--snapshots must be comma-separated times, got "
+                                         f"{text!r}")
+    if any(not math.isfinite(t) or t < 0 for t in out):
+        raise argparse.ArgumentTypeError("--snapshots times must be finite and >= 0")
+    return out
+
+
+def add_evolve_parser(subparsers):
+    p = subparsers.add_parser(
+        "evolve", help="time-dependent settling vesicle (HDF5 output)",
+        description="Settling of an axisymmetric vesicle of excess area Delta at Bond number "
+        "Bo from a prolate spheroid or a stored shape, by a semi-implicit (Rosenbrock W) "
+        "boundary-integral time stepper; time in eta R0^3/kappa.")
+    p.add_argument("--delta", type=_number("--delta", 0.0, strict=True), required=True,
+                   help="excess area Delta > 0 (A = 4 pi + Delta)")
+    p.add_argument("--bo", type=_number("--bo", 0.0), required=True,
+                   help="Bond number Bo >= 0")
+    p.add_argument("--initial", default="prolate",
+                   help="'prolate' (spheroid with the vesicle's A and V) or an HDF5 file "
+                   "written by tether steady or tether evolve (its final state)")
+    p.add_argument("--t-end", type=_number("--t-end", 0.0, strict=True), default=None,
+                   help="final time; without it, run until stationary")
+    p.add_argument("--out", required=True, help="output HDF5 file (written atomically)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from OUT.partial (a checkpoint of the same run)")
+    p.add_argument("--snapshots", type=_times, default=None,
+                   help="comma-separated snapshot times (default: 11 evenly spaced with "
+                   "--t-end, else 0 and 1e-3 * 2^(k/2))")
+    p.add_argument("--tol", type=_number("--tol", 0.0, strict=True), default=1e-6,
+                   help="local error tolerance: normal displacement per step in R0 "
+                   "(default 1e-6)")
+    p.add_argument("--stat-tol", type=_number("--stat-tol", 0.0, strict=True), default=1e-6,
+                   help="stationarity: max |u - U e_z| / max(|U|, 1) over the surface, the "
+                   "velocity in the co-moving frame (default 1e-6)")
+    p.add_argument("--grid", type=_int_at_least("--grid", 16), default=128,
+                   help="initial Fourier grid size N (multiple of 8; adapted; default 128)")
+    p.add_argument("--max-grid", type=_int_at_least("--max-grid", 16), default=640,
+                   help="refuse shapes needing a larger grid (default 640)")
+    p.add_argument("--max-steps", type=_int_at_least("--max-steps", 1), default=1000000)
+    p.add_argument("--max-wall", type=_number("--max-wall", 0.0, strict=True),
+                   default=float("inf"), help="wall-clock cap in seconds")
+    p.add_argument("--checkpoint-seconds", type=_number("--checkpoint-seconds", 0.0,
+                                                        strict=True), default=60.0)
+    p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None)
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(func=cmd_evolve)
+    return p
+
+
+def cmd_evolve(args):
+    import numpy as np
+
+    from .evolve import (EvolveError, EvolveSettings, RunRecord, HISTORY,
+                         default_snapshot_times, initial_state, read_record, run,
+                         write_record)
+    from .io import read_attrs
+
+    if args.threads is not None:
+        import numba
+        numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
+    if args.grid % 8:
+        raise ValueError(f"--grid must be a multiple of 8, got {args.grid}")
+    quiet = args.quiet
+
+    def progress(msg):
+        if not quiet:
+            print(f"[tether evolve] {msg}", file=sys.stderr, flush=True)
+
+    out = Path(args.out)
+    partial = out.with_name(out.name + ".partial")
+    initial = args.initial
+    if initial != "prolate":
+        if not Path(initial).is_file():
+            raise ValueError(f"--initial must be 'prolate' or an existing HDF5 file, got "
+                             f"{initial!r}")
+        initial = str(Path(initial).resolve())
+    t_end = float(args.t_end) if args.t_end is not None else float("inf")
+    record = None
+    source = None
+    if args.resume:
+        if partial.exists():
+            source = partial
+        elif out.exists():
+            try:
+                done = bool(read_attrs(out).get("complete", True))
+            except OSError as exc:
+                raise ValueError(f"--resume: cannot read {out} ({exc})")
+            if done:
+                raise ValueError(f"--resume: {out} is a complete run; nothing to resume")
+            source = out
+    if source is not None:
+        try:
+            record = read_record(source)
+        except (OSError, KeyError, ValueError) as exc:
+            raise ValueError(f"--resume: cannot read the checkpoint {source} ({exc})")
+        mism = [name for name, a, b in (("--delta", record.delta, args.delta),
+                                        ("--bo", record.bond, args.bo),
+                                        ("--t-end", record.t_end, t_end))
+                if not (a == b)]
+        if record.initial != initial:
+            mism.append("--initial")
+        if mism:
+            raise ValueError(f"--resume: the checkpoint {source} was made with different "
+                             f"{', '.join(mism)}; remove it or drop --resume")
+        progress(f"resuming from {source} at t = {record.state.t:.6g} "
+                 f"({record.state.steps} steps)")
+    if record is None:
+        settings = EvolveSettings(N=args.grid, N_max=args.max_grid, tol=args.tol,
+                                  stat_tol=args.stat_tol, max_steps=args.max_steps,
+                                  max_wall=args.max_wall)
+        try:
+            state = initial_state(args.delta, initial, settings)
+        except (OSError, KeyError) as exc:
+            raise ValueError(f"--initial {initial}: cannot read a shape ({exc})")
+        record = RunRecord(delta=args.delta, bond=args.bo, initial=initial, t_end=t_end,
+                           settings=settings, state=state,
+                           history={k: [] for k in HISTORY},
+                           snapshot_times=args.snapshots if args.snapshots is not None
+                           else default_snapshot_times(t_end))
+    else:
+        record.settings.max_steps = args.max_steps
+        record.settings.max_wall = args.max_wall
+
+    def checkpoint(rec, ev):
+        write_record(partial, rec, ev, final=False)
+
+    t0 = time.perf_counter()
+    try:
+        ev = run(record, progress=progress, checkpoint=checkpoint,
+                 checkpoint_seconds=args.checkpoint_seconds)
+    except EvolveError as exc:
+        print(f"tether evolve: no output written: {exc}. The last checkpoint (if any) is "
+              f"{partial}.", file=sys.stderr)
+        return 3
+    write_record(out, record, ev, final=True)
+    if partial.exists():
+        partial.unlink()
+    d = ev.last_diag
+    progress(f"wrote {out}: t = {record.state.t:.6g}, stationary {record.stationary}, "
+             f"U = {d['velocity']:.10g}, area drift {record.area_drift:.1e}, volume drift "
+             f"{record.volume_drift:.1e}, max div {record.max_div:.1e}, "
+             f"{time.perf_counter() - t0:.1f} s")
+    if not record.complete:
+        what = "t_end" if np.isfinite(t_end) else "a stationary shape"
+        print(f"tether evolve: a cap (--max-steps or --max-wall) was reached before {what}; "
+              f"{out} is written with complete = False (continue it with --resume)",
+              file=sys.stderr)
+        return 4
+    return 0
+
+
+def main(argv=None):
+    """Stand-alone driver (the lead wires add_evolve_parser into tether.cli)."""
+    parser = argparse.ArgumentParser(prog="tether")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_evolve_parser(sub)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ValueError as exc:
+        print(f"tether {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,176 @@
+"""The time-dependent solver: exact sphere, Bo = 0 relaxation, temporal order, conservation,
+agreement with the stationary solver, command line (output, errors, resume)."""
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from tether import evolve_spectral as es
+from tether.evolve import EvolveSettings, evolve, prolate_grid
+from tether.io import read_attrs
+
+from conftest import observed_order
+
+
+# ---------------------------------------------------------------------------- spectral core
+def test_spectral_force_of_spheroid_matches_panel_membrane_force():
+    from tether.membrane import traction_jump
+    # both are spectral; they differ by rounding amplified in the 4th derivative near the
+    # poles (~ eps N^4: 3e-7 relative here), not by truncation
+    B = es.basis(64)
+    r, z = prolate_grid(0.93, 64)
+    gam = 0.3 + 0.2 * np.cos(B.theta)
+    t = es.shape_terms(B, r, z, gam, 5.0, 0.0)
+    mer = es.meridian(B, r, z)
+    ref = traction_jump(mer, (B.Ec0 @ gam).reshape(mer.r.shape), 5.0)
+    N = B.N
+    got = np.concatenate([B.Es0 @ t["Df"][:N], B.Ec0 @ t["Df"][N:]])
+    assert np.max(np.abs(got - ref)) < 1e-6 * np.max(np.abs(ref))
+
+
+def test_forward_mode_jacobian_matches_finite_differences():
+    B = es.basis(48)
+    r, z = prolate_grid(0.93, 48)
+    gam = 1.0 + 0.5 * np.cos(B.theta)
+    J = es.shape_terms(B, r, z, gam, 30.0, 0.1, with_jacobian=True)["jacobian"]
+    th = B.theta
+    d = np.concatenate([np.sin(2 * th) * 1e-5, np.cos(3 * th) * 1e-5])
+    p = es.shape_terms(B, r + d[:48], z + d[48:], gam, 30.0, 0.1)["Df"]
+    m = es.shape_terms(B, r - d[:48], z - d[48:], gam, 30.0, 0.1)["Df"]
+    fd = 0.5 * (p - m)
+    assert np.max(np.abs(fd - J @ d)) < 1e-6 * np.max(np.abs(fd))
+
+
+# ---------------------------------------------------------------------------- exact checks
+def test_sphere_settles_like_a_rigid_sphere_without_deforming():
+    bo = 10.0
+    s = EvolveSettings(N=32, gauge="mean", remesh=False, adapt_N=False, dt0=1e-3, tol=1e-8)
+    rec, ev = evolve(0.0, bo, "sphere", t_end=0.05, settings=s, snapshot_times=[])
+    U = np.array(rec.history["velocity"])
+    assert np.max(np.abs(U / (-2.0 * bo / 9.0) - 1.0)) < 1e-10
+    st = ev.state
+    assert np.max(np.abs(np.hypot(st.r, st.z) - 1.0)) < 1e-11      # stays a unit sphere
+    assert abs(rec.history["centroid"][-1] - (-2.0 * bo / 9.0) * 0.05) < 1e-10
+    g = ev.frame.gamma
+    assert np.max(np.abs(g - (-bo / 3.0) * st.z - np.mean(g + bo / 3.0 * st.z))) < 1e-9
+    # a drop would give -(4/15) Bo: the inextensibility is what makes it -(2/9) Bo
+    assert abs(U[-1] + 4.0 * bo / 15.0) > 0.1
+
+
+def test_bo0_energy_decreases_monotonically_at_fixed_area_and_volume():
+    s = EvolveSettings(N=48, dt0=1e-4, tol=3e-6, adapt_N=False)
+    rec, _ = evolve(0.93, 0.0, "prolate", t_end=0.15, settings=s, snapshot_times=[])
+    h = rec.history
+    E = np.array(h["bending_energy"])
+    assert E[-1] < E[0] - 0.2                      # it relaxes (30.69 -> 30.1 here)
+    assert np.all(np.diff(E) < 0)                  # strictly, at every step
+    assert np.max(np.abs(h["area_rel_error"])) < 1e-7
+    assert np.max(np.abs(h["volume_rel_error"])) < 1e-7
+    assert np.max(h["max_divergence"]) < 1e-8
+    assert np.max(np.abs(h["velocity"])) < 1e-8     # nothing settles at Bo = 0
+
+
+def test_temporal_order_of_ros2_is_two():
+    # fixed steps, no remeshing: the node positions obey one ODE, compare them directly
+    # (larger steps, h >= t_end/8, show the order reduction of W-methods on stiff problems:
+    # local orders 1.6-1.8; the asymptotic range starts near h = t_end/16)
+    t_end = 4e-3
+    finals = {}
+    for m in (16, 32, 64, 256):
+        s = EvolveSettings(N=48, fixed_dt=t_end / m, remesh=False, adapt_N=False)
+        rec, ev = evolve(0.93, 50.0, "prolate", t_end=t_end, settings=s, snapshot_times=[])
+        finals[m] = np.concatenate([ev.state.r, ev.state.z + ev.state.z_offset])
+    hs = np.array([t_end / m for m in (16, 32, 64)])
+    err = np.array([np.max(np.abs(finals[m] - finals[256])) for m in (16, 32, 64)])
+    p = observed_order(hs, err)
+    assert 1.85 < p < 2.2, (p, err)
+    assert err[-1] < 1e-6
+
+
+# ---------------------------------------------------------------------------- long checks
+@pytest.mark.slow
+def test_bo0_relaxation_reaches_the_helfrich_state():
+    from tether.membrane import bending_energy
+    from tether.steady import solve_state
+    st = solve_state(0.93, 0.0)
+    s = EvolveSettings(N=48, dt0=1e-4, tol=3e-6, stat_tol=1e-5, adapt_N=False)
+    rec, ev = evolve(0.93, 0.0, "prolate", settings=s, snapshot_times=[])
+    assert rec.stationary
+    E = np.array(rec.history["bending_energy"])
+    # monotone down to the discrete energy's noise floor at stationarity (remeshing changes
+    # its quadrature by ~1e-12 relative once the shape no longer moves)
+    assert np.all(np.diff(E) < 1e-11 * E[0])
+    assert E[-1] < E[0] - 0.7
+    assert abs(E[-1] / bending_energy(st.meridian()) - 1.0) < 1e-6
+    assert rec.area_drift < 1e-6 and rec.volume_drift < 1e-6
+
+
+@pytest.mark.slow
+def test_long_time_limit_matches_the_stationary_solver():
+    from tether.steady import solve_state
+    bo = 50.0
+    st = solve_state(0.93, bo)
+    s = EvolveSettings(N=64, dt0=1e-5, tol=3e-6, stat_tol=1e-5)
+    rec, ev = evolve(0.93, bo, "prolate", settings=s, snapshot_times=[])
+    assert rec.stationary
+    U = ev.last_diag["velocity"]
+    assert abs(U / st.velocity - 1.0) < 1e-5          # issue target: 1e-4
+    assert abs(ev.last_diag["length"] / st.length - 1.0) < 1e-4
+    assert rec.area_drift < 1e-6 and rec.volume_drift < 1e-6 and rec.max_div < 1e-8
+
+
+# ---------------------------------------------------------------------------- command line
+def _cli(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "tether.cli_evolve", "evolve", *args],
+                          capture_output=True, text=True, **kw)
+
+
+def test_bad_input_names_the_parameter(tmp_path):
+    out = tmp_path / "x.h5"
+    for args, word in ((["--delta", "0", "--bo", "1"], "--delta"),
+                       (["--delta", "-1", "--bo", "1"], "--delta"),
+                       (["--delta", "nan", "--bo", "1"], "--delta"),
+                       (["--delta", "0.9", "--bo", "-3"], "--bo"),
+                       (["--delta", "0.9", "--bo", "nan"], "--bo"),
+                       (["--delta", "0.9", "--bo", "1", "--t-end", "0"], "--t-end"),
+                       (["--delta", "0.9", "--bo", "1", "--initial", "nope.h5"], "--initial")):
+        proc = _cli(*args, "--out", str(out))
+        assert proc.returncode == 2, proc.stderr
+        assert word in proc.stderr and "Traceback" not in proc.stderr
+        assert not out.exists()
+
+
+def test_cli_output_and_resume(tmp_path):
+    from tether.cli_evolve import main
+    common = ["evolve", "--delta", "0.93", "--bo", "20", "--t-end", "0.004", "--grid", "48",
+              "--quiet", "--snapshots", "0,0.002,0.004"]
+    full = tmp_path / "full.h5"
+    assert main(common + ["--out", str(full)]) == 0
+    a = read_attrs(full)
+    for k in ("delta", "bo", "velocity", "tether_radius", "tether_length", "mother_radius",
+              "daughter_radius", "junction_tension", "daughter_tension", "aspect_ratio",
+              "area_rel_error", "volume_rel_error", "residual", "n_nodes", "wall_seconds",
+              "version", "stationary", "final_time", "area_drift", "volume_drift",
+              "max_surface_divergence"):
+        assert k in a, k
+    assert a["complete"] and abs(a["final_time"] - 0.004) < 1e-12
+    assert a["area_drift"] < 1e-7 and a["max_surface_divergence"] < 1e-8
+    with h5py.File(full) as f:
+        snaps = [f["snapshots"][k] for k in sorted(f["snapshots"])]
+        assert [round(float(g.attrs["time"]), 12) for g in snaps][:3] == [0.0, 0.002, 0.004]
+        for g in snaps:
+            assert {"s", "r", "z", "tension"} <= set(g)
+        for k in ("time", "velocity", "centroid", "length", "min_radius", "bending_energy",
+                  "area_rel_error", "volume_rel_error", "max_divergence", "dt"):
+            assert len(f["history"][k]) == len(f["history"]["time"]) > 3
+    # interrupted after 3 steps (exit 4, file marked incomplete), then resumed
+    part = tmp_path / "part.h5"
+    assert main(common + ["--out", str(part), "--max-steps", "3"]) == 4
+    assert not read_attrs(part)["complete"]
+    assert main(common + ["--out", str(part), "--resume"]) == 0
+    b = read_attrs(part)
+    assert b["complete"]
+    assert abs(b["velocity"] - a["velocity"]) < 1e-9 * abs(a["velocity"])
+    assert abs(b["final_time"] - a["final_time"]) < 1e-12
