@@ -26,8 +26,10 @@ fig3:
 fit:
   min_aspect_ratio: 5
   bootstrap: 500
-  # |lambda_CI - 0.684| must stay below this (justification: README, "lambda in CI")
-  lambda_tolerance: 0.25
+  # |lambda_CI - 0.684| must stay below this, and |lambda_CI - lambda_full| below
+  # full_run_tolerance (justification: README, "lambda in CI")
+  lambda_tolerance: 0.15
+  full_run_tolerance: 0.05
 
 benchmarks:
   bie: {repeats: 1, quick: true}

@@ -67,6 +67,7 @@ properties:
       min_aspect_ratio: {type: number, minimum: 0}
       bootstrap: {type: integer, minimum: 10}
       lambda_tolerance: {$ref: "#/definitions/positive"}
+      full_run_tolerance: {$ref: "#/definitions/positive"}
     required: [min_aspect_ratio, bootstrap]
   benchmarks:
     type: object

@@ -40,6 +40,9 @@ def test_reduced_workflow_end_to_end(tmp_path):
     assert len(table) == n_states
     assert fit["n_states"] >= 6
     assert abs(fit["lambda"] - fit["paper_lambda"]) <= ci["fit"]["lambda_tolerance"], fit
+    # and against the committed fit of the full sweep (regression of the numerics)
+    full = json.load(open(ROOT / "data" / "fit" / "lambda.json"))
+    assert abs(fit["lambda"] - full["lambda"]) <= ci["fit"]["full_run_tolerance"], (fit, full)
     assert fit["ci_low"] <= fit["lambda"] <= fit["ci_high"]
     # every state converged and conserves A and V
     assert (table.area_rel_error < 1e-10).all() and (table.volume_rel_error < 1e-10).all()
@@ -48,8 +51,9 @@ def test_reduced_workflow_end_to_end(tmp_path):
         assert (tmp_path / "figures" / f"{name}.pdf").stat().st_size > 1000
     # a figure alone is rebuilt from the cache without re-running any simulation
     (tmp_path / "figures" / "fig4_tension.pdf").unlink()
-    proc = subprocess.run(snakemake + ["--cores", "1", "--configfile", "config/ci.yaml",
-                                       "figures/fig4_tension.pdf"], cwd=tmp_path,
+    # (the target first: --configfile takes several values)
+    proc = subprocess.run(snakemake + ["figures/fig4_tension.pdf", "--cores", "1",
+                                       "--configfile", "config/ci.yaml"], cwd=tmp_path,
                           capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "steady_state" not in proc.stdout + proc.stderr

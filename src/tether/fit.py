@@ -10,7 +10,9 @@ viscous friction along the tether,
 (least squares through the origin) over the states with a developed tether; the 95 %
 interval is the percentile interval of ``n_boot`` bootstrap resamplings of the states.
 Because lambda depends on how r, L and R2 are measured (docs/measurements.md), it is
-also refitted with every combination of the alternative definitions (``sensitivity``).
+also refitted with every combination of the alternative definitions (``sensitivity``),
+per excess area (``by_delta``), per minimum aspect ratio (``by_min_aspect_ratio``) and with
+an intercept (``with_intercept``).
 
 Usage: python -m tether.fit TABLE.csv OUT.json OUT.tex [--min-aspect A] [--boot N] [--seed S]
 """
@@ -66,6 +68,18 @@ def run(table, min_aspect=5.0, n_boot=2000, seed=1):
         f = fit_lambda(df, L, R2, n_boot=200, seed=seed)
         sens[f"{L}|{R2}"] = dict(value=f["value"], n=f["n"])
     values = [v["value"] for v in sens.values()]
+    by_delta = {f"{d:g}": dict(value=fit_lambda(g, n_boot=10, seed=seed)["value"], n=int(len(g)))
+                for d, g in df.groupby("delta") if len(g) >= 2}
+    full = pd.read_csv(table)
+    by_aspect = {}
+    for a in (2, 5, 10, 20, 40):
+        sub = tether_states(full, a)
+        if len(sub) >= 3:
+            by_aspect[str(a)] = dict(value=fit_lambda(sub, n_boot=10, seed=seed)["value"],
+                                     n=int(len(sub)))
+    x = (2.0 / 9.0) * df.tether_length * df.bo
+    y = 2.0 * np.pi * (1.0 / df.tether_radius - 1.0 / df.daughter_radius)
+    slope, intercept = np.linalg.lstsq(np.vstack([x, np.ones_like(x)]).T, y, rcond=None)[0]
     return dict(
         **{"lambda": main["value"]}, ci_low=main["ci_low"], ci_high=main["ci_high"],
         n_states=main["n"], r2_origin=main["r2_origin"], min_aspect_ratio=min_aspect,
@@ -74,6 +88,8 @@ def run(table, min_aspect=5.0, n_boot=2000, seed=1):
         sensitivity=sens, sensitivity_range=[float(min(values)), float(max(values))],
         delta_range=[float(df.delta.min()), float(df.delta.max())],
         bo_range=[float(df.bo.min()), float(df.bo.max())],
+        by_delta=by_delta, by_min_aspect_ratio=by_aspect,
+        with_intercept=dict(slope=float(slope), intercept=float(intercept)),
         gamma_balance_range=[float((2 * df.tether_radius ** 2 * df.junction_tension).min()),
                              float((2 * df.tether_radius ** 2 * df.junction_tension).max())])
 
