@@ -60,11 +60,66 @@ rule all:
         "data/fit/lambda.json",
         "data/tables/stationary.csv",
         "data/tables/runtime.csv",
+        ["paper/reproduction.md"] if FIG1["enabled"] else [],
+
+
+REACH = config["benchmarks"].get("reach", {"deltas": [], "bo_max": 1000, "wall_limit": 900})
 
 
 rule benchmarks:
     input:
         "figures/bie_work_precision.pdf",
+        "data/benchmarks/steady_work_precision.csv",
+        "figures/continuation_reach.pdf",
+
+
+rule steady_work_precision:
+    """Accuracy against time of the stationary solver, from a neighbouring state."""
+    output:
+        "data/benchmarks/steady_work_precision.csv",
+    log:
+        "logs/steady_work_precision.log",
+    benchmark:
+        f"{RUNTIME}/steady_work_precision.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/steady_work_precision.py --out {output} > {log} 2>&1"
+
+
+rule reach:
+    """Continuation in Bo at fixed Delta until Bo_max, a stall or the wall-time limit."""
+    output:
+        "data/reach/d{delta}.csv",
+    params:
+        bo_max=REACH["bo_max"],
+        wall=REACH["wall_limit"],
+    log:
+        "logs/reach/d{delta}.log",
+    benchmark:
+        f"{RUNTIME}/reach/d{{delta}}.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/reach.py --delta {wildcards.delta} --bo-max {params.bo_max} "
+        "--wall-limit {params.wall} --out {output} 2> {log}"
+
+
+rule fig_continuation_reach:
+    """r, L and U against Bo along each continuation of the reach study."""
+    input:
+        [f"data/reach/d{fmt(d)}.csv" for d in REACH["deltas"]],
+    output:
+        pdf="figures/continuation_reach.pdf",
+        png="figures/continuation_reach.png",
+    log:
+        "logs/fig_continuation_reach.log",
+    conda:
+        ENV
+    shell:
+        "python figures/continuation_reach.py {output.pdf} {output.png} {input} 2> {log}"
 
 
 def seed_of(wildcards):
@@ -201,6 +256,7 @@ rule evolve_fig1:
         bo=FIG1["bo"],
         t_end=f"--t-end {FIG1['t_end']}" if FIG1.get("t_end") is not None else "",
         tol=FIG1.get("tol", 5e-6),
+        dt_max=f"--dt-max {FIG1['dt_max']}" if FIG1.get("dt_max") else "",
         snapshots=",".join(str(t) for t in FIG1.get("snapshots", [])),
     log:
         "logs/evolve_fig1.log",
@@ -215,7 +271,8 @@ rule evolve_fig1:
         ENV
     shell:
         "tether evolve --delta {params.delta} --bo {params.bo} --initial prolate {params.t_end} "
-        "--tol {params.tol} --snapshots {params.snapshots} --resume --threads {threads} "
+        "--tol {params.tol} {params.dt_max} --snapshots {params.snapshots} --resume "
+        "--threads {threads} "
         "--out {output} 2> {log}"
 
 
@@ -233,6 +290,26 @@ rule fig1_dynamics:
     shell:
         "python figures/fig1_dynamics.py {output.pdf} {output.png} {input.evolve} "
         "{input.steady} 2> {log}"
+
+
+rule paper:
+    """The write-up: our results beside the paper's claims, from generated files only."""
+    input:
+        fit="data/fit/lambda.json",
+        table="data/tables/stationary.csv",
+        runtime="data/tables/runtime.csv",
+        bie="data/benchmarks/bie_work_precision.csv",
+        steady_wp="data/benchmarks/steady_work_precision.csv",
+        evolve="data/evolve/fig1.h5",
+    output:
+        "paper/reproduction.md",
+    log:
+        "logs/paper.log",
+    conda:
+        ENV
+    shell:
+        "python paper/build.py {output} {input.fit} {input.table} {input.runtime} "
+        "{input.bie} {input.steady_wp} {input.evolve} 2> {log}"
 
 
 rule bie_work_precision:

@@ -41,6 +41,7 @@ fig1:                  # dynamics from a prolate shape (tether evolve)
   # lengthens by tangential membrane flow, see docs/dynamics.md): the default run stops here
   t_end: 1.0
   tol: 5.0e-6          # local error per step (R0); 1e-5 lets the area drift past 1e-6
+  dt_max: 3.0e-4       # steps of 5e-4 went unstable near the rear pole at t ~ 0.44
   snapshots: [0.0, 0.004, 0.016, 0.04, 0.1, 0.2, 0.4, 0.7, 1.0]
 
 fig2:                  # shapes at fixed Delta as Bo grows
@@ -59,3 +60,7 @@ benchmarks:
   bie:
     repeats: 5
     quick: false
+  reach:               # continuation in Bo from 0 until bo_max, a stall, or wall_limit [s]
+    deltas: [0.2, 0.93, 1.5]
+    bo_max: 1000
+    wall_limit: 1200

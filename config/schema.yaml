@@ -37,6 +37,7 @@ properties:
       bo: {type: number, minimum: 0}
       t_end: {type: [number, "null"]}
       tol: {$ref: "#/definitions/positive"}
+      dt_max: {$ref: "#/definitions/positive"}
       snapshots: {type: array, items: {type: number, minimum: 0}}
     required: [enabled, delta, bo]
   fig2:
@@ -79,5 +80,12 @@ properties:
           quick: {type: boolean}
         required: [repeats, quick]
         additionalProperties: false
+      reach:
+        type: object
+        properties:
+          deltas: {type: array, items: {$ref: "#/definitions/positive"}}
+          bo_max: {$ref: "#/definitions/positive"}
+          wall_limit: {$ref: "#/definitions/positive"}
+        required: [deltas, bo_max, wall_limit]
     required: [bie]
 required: [steady, chains, fig1, fig2, fig3, fit, benchmarks]

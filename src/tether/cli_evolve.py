@@ -25,6 +25,7 @@ written at OUT; the last checkpoint is kept for inspection); 4 a cap (--max-step
 and can be continued with --resume.
 """
 import argparse
+from dataclasses import replace
 import math
 import sys
 import time
@@ -100,6 +101,9 @@ def add_evolve_parser(subparsers):
                    help="initial Fourier grid size N (multiple of 8; adapted; default 128)")
     p.add_argument("--max-grid", type=_int_at_least("--max-grid", 16), default=640,
                    help="refuse shapes needing a larger grid (default 640)")
+    p.add_argument("--dt-max", type=_number("--dt-max", 0.0, strict=True), default=None,
+                   help="cap on the time step (default none); the Rosenbrock-W steps grow "
+                   "unstable near a thin tether's rear pole beyond ~5e-4 at Bo ~ 500")
     p.add_argument("--max-steps", type=_int_at_least("--max-steps", 1), default=1000000)
     p.add_argument("--max-wall", type=_number("--max-wall", 0.0, strict=True),
                    default=float("inf"), help="wall-clock cap in seconds")
@@ -168,10 +172,17 @@ def cmd_evolve(args):
                              f"{', '.join(mism)}; remove it or drop --resume")
         progress(f"resuming from {source} at t = {record.state.t:.6g} "
                  f"({record.state.steps} steps)")
+        # caps given on this command line apply to the rest of the run
+        caps = dict(N_max=args.max_grid, max_wall=args.max_wall, max_steps=args.max_steps)
+        if args.dt_max is not None:
+            caps["dt_max"] = args.dt_max
+        record.settings = replace(record.settings, **caps)
     if record is None:
         settings = EvolveSettings(N=args.grid, N_max=args.max_grid, tol=args.tol,
                                   stat_tol=args.stat_tol, max_steps=args.max_steps,
                                   max_wall=args.max_wall)
+        if args.dt_max is not None:
+            settings = replace(settings, dt_max=args.dt_max)
         try:
             state = initial_state(args.delta, initial, settings)
         except (OSError, KeyError) as exc:
