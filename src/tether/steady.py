@@ -177,34 +177,54 @@ class ShapeProblem:
         return np.concatenate([collocation_residual(self.layout, ends, nodes, f),
                                se.boundary_conditions(ends, self.area, self.volume)])
 
+    def _factor(self, X, t_n, t_tau):
+        ends, nodes, p = self.layout.split(X)
+        _, jy, jp = se.rhs_and_jacobians(nodes, t_n, t_tau, p, self.bond)
+        J = sp.vstack([collocation_jacobian(self.layout, jy, jp), self.bc_matrix]).tocsc()
+        try:
+            return spla.splu(J)
+        except RuntimeError as exc:
+            raise ConvergenceError(f"shape Newton: singular Jacobian ({exc})") from exc
+
     def newton(self, X, t_n, t_tau, tol=1e-12, max_iter=30):
-        """Damped Newton; returns (X, iterations, final residual)."""
+        """Damped Newton with chord steps; returns (X, iterations, final residual).
+
+        The factorised Jacobian is kept between calls (the outer iteration changes only the
+        traction, on which the Jacobian depends weakly) and reused while it contracts the
+        residual by at least 4 per step; otherwise it is refactorised at the current point.
+        """
         lay = self.layout
         scale = _state_scale(lay, X)
         res = self.residual(X, t_n, t_tau)
         norm = np.max(np.abs(res))
+        lu = getattr(self, "_lu", None)
+        fresh = False
         for it in range(1, max_iter + 1):
-            ends, nodes, p = lay.split(X)
-            _, jy, jp = se.rhs_and_jacobians(nodes, t_n, t_tau, p, self.bond)
-            J = sp.vstack([collocation_jacobian(lay, jy, jp), self.bc_matrix]).tocsc()
-            try:
-                dX = spla.splu(J).solve(-res)
-            except RuntimeError as exc:
-                raise ConvergenceError(f"shape Newton: singular Jacobian ({exc})") from exc
+            if lu is None:
+                lu, fresh = self._factor(X, t_n, t_tau), True
+            dX = lu.solve(-res)
             lam = 1.0
             while True:
                 Xn = X + lam * dX
+                nn = np.inf
                 if _admissible(lay, Xn):
                     rn = self.residual(Xn, t_n, t_tau)
                     nn = np.max(np.abs(rn))
-                    if np.isfinite(nn) and (nn < norm or lam < 1e-3 or nn < 1e-10):
-                        break
+                if not fresh and not (np.isfinite(nn) and (nn < 0.25 * norm or nn < 1e-10)):
+                    break                     # a chord step that does not contract enough
+                if np.isfinite(nn) and (nn < norm or lam < 1e-3 or nn < 1e-10):
+                    break
                 lam *= 0.5
                 if lam < 1e-4:
                     raise ConvergenceError(
                         f"shape Newton: no descent at iteration {it} (residual {norm:.2e})")
+            if not fresh and not (np.isfinite(nn) and (nn < 0.25 * norm or nn < 1e-10)):
+                lu = None                     # refactorise at X and redo this step
+                continue
             X, res, norm = Xn, rn, nn
             step = np.max(np.abs(lam * dX) / scale)
+            fresh = False
+            self._lu = lu
             if step < tol and lam == 1.0:
                 return X, it, norm
         raise ConvergenceError(f"shape Newton: {max_iter} iterations, residual {norm:.2e}")
