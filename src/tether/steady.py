@@ -541,6 +541,7 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
         Pn = mesh.n_panels * mesh.n
         converged = False
         last_change = 1.0
+        stagnated_at = 0.0
         level_start = (X.copy(), t_n.copy(), t_tau.copy())
         for outer in range(settings.max_outer):
             total_outer += 1
@@ -588,9 +589,17 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
             if progress:
                 progress(f"Bo {bond:g} Delta {delta:g}: iteration {total_outer}, panels "
                          f"{mesh.n_panels}, traction change {dt:.2e}, U {U:.8g}")
-            if dt < settings.tol and dx < settings.tol and inner_tol <= settings.newton_tol * 1.0001:
+            exact_inner = inner_tol <= settings.newton_tol * 1.0001
+            # the state change stagnates at the rounding noise of very thin tethers (~1e-9 at
+            # r ~ 0.007): with the traction converged, accept a state change that has stopped
+            # decreasing over the last 6 iterations and is below 1e3 tol
+            recent = [h["state_change"] for h in history[-6:]]
+            stagnated = (len(recent) == 6 and dx < 1e3 * settings.tol
+                         and min(recent[3:]) >= 0.5 * min(recent[:3]))
+            if dt < settings.tol and exact_inner and (dx < settings.tol or stagnated):
                 tvec = tnew
                 converged = True
+                stagnated_at = dx if dx >= settings.tol else 0.0
                 break
             tvec = acc.step(tvec, tnew)
         if not converged:
@@ -618,6 +627,7 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
                         t_n=t_n, t_tau=t_tau, drag=rig.drag)
     state.info = dict(history=history, outer_iterations=total_outer, remeshes=remeshes,
                       bie_seconds=bie_seconds, newton_seconds=newton_seconds,
+                      state_change_floor=stagnated_at,
                       krylov_used=krylov["used"], krylov_evaluations=krylov["evaluations"],
                       krylov_seconds=krylov["seconds"], krylov_failure=krylov["failure"],
                       traction_residual=rig.residual,
