@@ -71,6 +71,25 @@ rule benchmarks:
         "figures/bie_work_precision.pdf",
         "data/benchmarks/steady_work_precision.csv",
         "figures/continuation_reach.pdf",
+        "data/tables/hard_cases.md",
+
+
+rule hard_cases:
+    """One table of the hard cases of both solvers, failures included."""
+    input:
+        table="data/tables/stationary.csv",
+        evolve="data/evolve/fig1.h5",
+        reach=[f"data/reach/d{fmt(d)}.csv" for d in REACH["deltas"]],
+    output:
+        csv="data/tables/hard_cases.csv",
+        md="data/tables/hard_cases.md",
+    log:
+        "logs/hard_cases.log",
+    conda:
+        ENV
+    shell:
+        "python benchmarks/hard_cases.py {output.csv} {output.md} {input.table} "
+        "{input.evolve} {input.reach} 2> {log}"
 
 
 rule steady_work_precision:

@@ -22,7 +22,8 @@ def main(pdf, png, *csvs):
         bad = df[~df.converged.astype(bool)]
         d = ok.delta.iloc[0] if len(ok) else df.delta.iloc[0]
         c = f"C{i}"
-        label = f"$\\Delta$ = {d:g} ({status.split(':')[0].replace('status', '').strip()})"
+        ended = "reached" if status.startswith("status: reached") else "stalled"
+        label = f"$\\Delta$ = {d:g}: to Bo {ok.bo.max():g} ({ended})"
         axes[0].semilogy(ok.bo, ok.tether_radius, "-", color=c, lw=1.2, label=label)
         axes[1].plot(ok.bo, ok.tether_length, "-", color=c, lw=1.2)
         axes[2].plot(ok.bo, -ok.velocity / ok.bo, "-", color=c, lw=1.2)
