@@ -13,6 +13,11 @@ import numpy as np
 import pandas as pd
 
 
+def _err(e):
+    """A relative error, or 'rounding' when it is at machine precision."""
+    return "rounding (< 2e-16)" if e < 2.3e-16 else f"{e:.0e}"
+
+
 def main(out, fit_json, table, runtime, bie, steady_wp, evolve):
     fit = json.load(open(fit_json))
     st = pd.read_csv(table)
@@ -72,8 +77,8 @@ def main(out, fit_json, table, runtime, bie, steady_wp, evolve):
         f"| cost | a stationary state from its neighbour in {wp304.seconds:.1f} s (one core) "
         f"at (0.93, 304) with U, r, L to {max(wp304.err_velocity, wp304.err_tether_radius, wp304.err_tether_length):.0e}; "
         f"the whole sweep {rt.job_seconds.sum() / 60:.0f} CPU-minutes; rigid-spheroid drag "
-        f"to {b10.drag_rel_error.iloc[0]:.0e} at AR 10 in {b10.seconds.iloc[0]:.3f} s and "
-        f"{b200.drag_rel_error.iloc[0]:.0e} at AR 200 in {b200.seconds.iloc[0]:.3f} s | "
+        f"to {_err(b10.drag_rel_error.iloc[0])} at AR 10 in {b10.seconds.iloc[0]:.3f} s and "
+        f"{_err(b200.drag_rel_error.iloc[0])} at AR 200 in {b200.seconds.iloc[0]:.3f} s | "
         "BENCHMARKS.md |",
         "",
         f"Reference state (0.93, 304): U = {ref304.ref_velocity:.8f}, r = "
