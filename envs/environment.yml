@@ -18,6 +18,7 @@ dependencies:
   - snakemake=9.27.1
   - pytest=9.2.0
   - mpmath=1.3.0
+  - sympy=1.14.0
   - pip
   - pip:
       - -e ..

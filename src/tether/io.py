@@ -69,7 +69,8 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
         force_balance_velocity=info["force_balance_velocity"],
         outer_iterations=info["outer_iterations"], remeshes=info["remeshes"],
         bie_seconds=info["bie_seconds"], newton_seconds=info["newton_seconds"],
-        traction_residual=info["traction_residual"], n_panels=state.mesh.n_panels)
+        traction_residual=info["traction_residual"], n_panels=state.mesh.n_panels,
+        noise_floor=info.get("noise_floor", 0.0))
     for k, v in measurements.items():
         attrs.setdefault(k, v)
     if extra:

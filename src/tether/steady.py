@@ -591,15 +591,21 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
                          f"{mesh.n_panels}, traction change {dt:.2e}, U {U:.8g}")
             exact_inner = inner_tol <= settings.newton_tol * 1.0001
             # the state change stagnates at the rounding noise of very thin tethers (~1e-9 at
-            # r ~ 0.007): with the traction converged, accept a state change that has stopped
-            # decreasing over the last 6 iterations and is below 1e3 tol
+            # r ~ 0.007)
+            # (and the traction change too, at ~1e-8 for r ~ 0.008): accept when both have
+            # stopped decreasing over the last 6 iterations below 1e3 tol and 1e2 tol
             recent = [h["state_change"] for h in history[-6:]]
+            recent_t = [h["traction_change"] for h in history[-6:]]
             stagnated = (len(recent) == 6 and dx < 1e3 * settings.tol
                          and min(recent[3:]) >= 0.5 * min(recent[:3]))
-            if dt < settings.tol and exact_inner and (dx < settings.tol or stagnated):
+            stagnated_t = (len(recent_t) == 6 and dt < 1e2 * settings.tol
+                           and min(recent_t[3:]) >= 0.5 * min(recent_t[:3]))
+            if exact_inner and (dt < settings.tol or stagnated_t) and (
+                    dx < settings.tol or stagnated):
                 tvec = tnew
                 converged = True
-                stagnated_at = dx if dx >= settings.tol else 0.0
+                stagnated_at = max(dx if dx >= settings.tol else 0.0,
+                                   dt if dt >= settings.tol else 0.0)
                 break
             tvec = acc.step(tvec, tnew)
         if not converged:
@@ -627,7 +633,7 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
                         t_n=t_n, t_tau=t_tau, drag=rig.drag)
     state.info = dict(history=history, outer_iterations=total_outer, remeshes=remeshes,
                       bie_seconds=bie_seconds, newton_seconds=newton_seconds,
-                      state_change_floor=stagnated_at,
+                      noise_floor=stagnated_at,
                       krylov_used=krylov["used"], krylov_evaluations=krylov["evaluations"],
                       krylov_seconds=krylov["seconds"], krylov_failure=krylov["failure"],
                       traction_residual=rig.residual,
