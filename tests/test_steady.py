@@ -260,22 +260,38 @@ def test_thin_tether_too_fine_for_max_panels(tethered_states):
 
 
 @pytest.mark.slow
-def test_newton_krylov_rescue_through_the_frozen_traction_singularity():
-    # Delta = 0.8: near Bo = 258 the frozen-traction Newton has no nearby solution (its
-    # Jacobian is nearly singular) for any continuation step, so the fixed point alone
-    # stalls there although the family continues.  With the Newton-Krylov rescue of the
-    # full problem, continuation crosses it in steps of 25.
-    st, _ = steady.continuation(0.8, 250.0, settings=steady.SteadySettings(mesh_tol=1e-8))
-    plain = replace(steady.SteadySettings(mesh_tol=1e-8), newton_krylov=False)
-    with pytest.raises(steady.ContinuationError):
-        steady.continuation(0.8, 262.0, seed=st, settings=plain, bond_step=12.0,
-                            min_bond_step=2.0)
-    rescued, path = steady.continuation(0.8, 275.0, seed=st,
-                                        settings=steady.SteadySettings(mesh_tol=1e-8),
-                                        bond_step=25.0)
-    assert rescued.bond == 275.0
+def test_newton_krylov_rescue_through_the_frozen_traction_singularity(monkeypatch):
+    # Delta = 0.8 near Bo = 258: on the pipeline's path the frozen-traction Newton found no
+    # nearby solution for any step (docs/sweep.md), while Newton-Krylov on the full problem
+    # converged.  Whether the fixed point fails there depends on the mesh and the path, so
+    # the rescue is tested directly: the first frozen-traction Newton is made to fail, and
+    # the rescued solve must reproduce the normal one.
+    settings = steady.SteadySettings(mesh_tol=1e-8)
+    st, _ = steady.continuation(0.8, 250.0, settings=settings)
+    normal = steady.solve_state(0.8, 262.0, seed=st, settings=settings)
+    original = steady.ShapeProblem.newton
+    calls = {"n": 0}
+
+    def failing_once(self, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise steady.ConvergenceError("shape Newton: forced failure (test)")
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(steady.ShapeProblem, "newton", failing_once)
+    rescued = steady.solve_state(0.8, 262.0, seed=st, settings=settings)
+    assert rescued.info["krylov_used"] and rescued.info["krylov_evaluations"] > 0
+    assert abs(rescued.velocity / normal.velocity - 1) < 1e-9
     assert rescued.info["force_balance_error"] < 1e-10
-    assert rescued.info["residual"] < 1e-5
+    # and without the rescue the same forced failure is an error, not a silent result
+    plain = replace(settings, newton_krylov=False)
+    calls["n"] = 0
+    with pytest.raises(steady.ConvergenceError, match="forced failure"):
+        steady.solve_state(0.8, 262.0, seed=st, settings=plain)
+    monkeypatch.setattr(steady.ShapeProblem, "newton", original)
+    # the continuation crosses the region in steps of 25
+    crossed, _ = steady.continuation(0.8, 300.0, seed=st, settings=settings, bond_step=25.0)
+    assert crossed.bond == 300.0 and crossed.info["force_balance_error"] < 1e-10
 
 
 def test_branch_guard_rejects_a_velocity_off_the_prediction():
