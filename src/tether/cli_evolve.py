@@ -32,31 +32,8 @@ import time
 from pathlib import Path
 
 
-def _number(name, low=None, strict=False):
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}")
-        if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text}")
-        if low is not None and (v <= low if strict else v < low):
-            rel = ">" if strict else ">="
-            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {text}")
-        return v
-    return parse
-
-
-def _int_at_least(name, low):
-    def parse(text):
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}")
-        if v < low:
-            raise argparse.ArgumentTypeError(f"{name} must be >= {low}, got {v}")
-        return v
-    return parse
+# the argument validators are shared with the other subcommands
+from .cli import _int_at_least, _number  # noqa: E402
 
 
 def _times(text):
