@@ -22,7 +22,7 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
-from .quadrature import _legendre_table, gauss_legendre
+from .quadrature import _legendre_table, gauss_legendre, interpolation_matrix
 
 
 @lru_cache(maxsize=None)
@@ -61,6 +61,17 @@ class Mesh:
         a = self.breaks[:-1, None]
         return a + 0.5 * self.h[:, None] * (1.0 + x[None, :])
 
+    def interpolate(self, values, sigma):
+        """Panel polynomials of node ``values`` (panels, n, ...) at points ``sigma`` in
+        [0, 1] (any shape); returns an array of shape sigma.shape + values.shape[2:]."""
+        sigma = np.asarray(sigma, dtype=float)
+        sig = np.clip(sigma.ravel(), 0.0, 1.0)
+        k = np.clip(np.searchsorted(self.breaks, sig, side="right") - 1, 0, self.n_panels - 1)
+        u = 2.0 * (sig - self.breaks[k]) / self.h[k] - 1.0
+        L = interpolation_matrix(self.n, u)
+        out = np.einsum("mj,mj...->m...", L, values[k])
+        return out.reshape(sigma.shape + values.shape[2:])
+
 
 class Layout:
     """Index bookkeeping of the collocation unknowns for m components and q parameters."""
@@ -81,7 +92,6 @@ class Layout:
         return ends, body[:, 1:, :], X[self.n_state:]
 
     def join(self, ends, nodes, params):
-        P, n, m = self.mesh.n_panels, self.mesh.n, self.m
         body = np.concatenate([ends[:-1, None, :], nodes], axis=1).reshape(-1)
         return np.concatenate([body, ends[-1], np.atleast_1d(params)])
 

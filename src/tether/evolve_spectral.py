@@ -46,7 +46,7 @@ from functools import lru_cache
 import numpy as np
 
 from .meridian import Meridian
-from .quadrature import barycentric_weights, gauss_legendre
+from .quadrature import gauss_legendre, interpolation_matrix
 
 
 # ---------------------------------------------------------------------------- basis
@@ -99,11 +99,8 @@ class SpectralBasis:
         self.Es0, self.Es1 = self.eval_sin(tg, 0), self.eval_sin(tg, 1)
         self.Ec0, self.Ec1 = self.eval_cos(tg, 0), self.eval_cos(tg, 1)
         # grid values from GL node values: Lagrange interpolation on each panel
-        bw = barycentric_weights(n)
         k = np.minimum((th / (2.0 * half)).astype(int), self.P - 1)
-        u = (th - mids[k]) / half
-        t = bw[None, :] / (u[:, None] - x[None, :])
-        L = t / t.sum(axis=1, keepdims=True)
+        L = interpolation_matrix(n, (th - mids[k]) / half)
         self.Ip_cols = (k[:, None] * n + np.arange(n)[None, :])
         self.Ip_vals = L
 
@@ -290,7 +287,7 @@ def meridian(B, r, z):
 
 def grid_single_layer(B, S_gl):
     """S_g (2N, 2N): grid velocity from grid traction, through the GL panels."""
-    M, N = B.M, B.N
+    M = B.M
     left = np.vstack([B.ip_matrix_left(S_gl[:M]), B.ip_matrix_left(S_gl[M:])])  # (2N, 2M)
     return np.hstack([left[:, :M] @ B.Es0, left[:, M:] @ B.Ec0])
 

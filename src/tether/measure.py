@@ -141,29 +141,16 @@ def measure(profile):
 def profile_from_state(state):
     """Profile of a :class:`~tether.steady.SteadyState` (panel polynomials of its nodes)."""
     from . import shape_equation as se
-    from .quadrature import barycentric_weights, gauss_legendre
 
     mesh = state.mesh
     nodes = state.nodes
     ends = state.ends
     Ls = state.length
-    x, _ = gauss_legendre(mesh.n)
-    bw = barycentric_weights(mesh.n)
 
     def make(comp):
         def fun(s):
-            s = np.asarray(s, dtype=float)
-            sig = np.clip(s / Ls, 0.0, 1.0)
-            k = np.clip(np.searchsorted(mesh.breaks, sig, side="right") - 1, 0,
-                        mesh.n_panels - 1)
-            u = 2.0 * (sig - mesh.breaks[k]) / mesh.h[k] - 1.0
-            d = u[..., None] - x
-            hit = np.abs(d) < 1e-15
-            d = np.where(hit, 1.0, d)
-            t = bw / d
-            L = t / t.sum(axis=-1, keepdims=True)
-            L = np.where(hit.any(axis=-1, keepdims=True), hit.astype(float), L)
-            val = np.einsum("...j,...j->...", L, nodes[k, :, comp])
+            sig = np.clip(np.asarray(s, dtype=float) / Ls, 0.0, 1.0)
+            val = mesh.interpolate(nodes[..., comp], sig)
             # the panel-end values are part of the collocation solution: use them exactly
             at_break = np.isclose(sig[..., None], mesh.breaks, atol=1e-15, rtol=0)
             if np.any(at_break):

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quadrature import barycentric_weights, differentiation_matrix, gauss_legendre
+from .quadrature import differentiation_matrix, gauss_legendre, interpolation_matrix
 
 
 class MeridianError(ValueError):
@@ -117,17 +117,7 @@ class Meridian:
 
     def interpolation_matrix(self, u):
         """Matrix L with (L f)_k = interpolant of f at u_k (reference coordinates)."""
-        x, _ = gauss_legendre(self.n)
-        bw = barycentric_weights(self.n)
-        u = np.atleast_1d(np.asarray(u, dtype=float))
-        diff = u[:, None] - x[None, :]
-        exact = np.isclose(diff, 0.0, atol=1e-15, rtol=0)
-        diff[exact] = 1.0
-        t = bw[None, :] / diff
-        mat = t / t.sum(axis=1, keepdims=True)
-        rows = np.any(exact, axis=1)
-        mat[rows] = exact[rows].astype(float)
-        return mat
+        return interpolation_matrix(self.n, u)
 
     def flat(self):
         """Node arrays flattened in panel order (the unknowns' ordering)."""

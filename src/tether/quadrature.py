@@ -5,6 +5,7 @@ All rules live on the reference interval [-1, 1]:
 * ``gauss_legendre(n)``: nodes and weights, exact for polynomials of degree 2n - 1;
 * ``barycentric_weights(x)``: weights of the barycentric Lagrange formula on those nodes
   (Berrut & Trefethen, SIAM Rev. 46, 2004), used to interpolate a panel's data anywhere;
+* ``interpolation_matrix(n, u)``: the interpolant of node values at arbitrary points;
 * ``differentiation_matrix(x)``: D with (D f)_i = f'(x_i) for the interpolant of f;
 * ``log_endpoint_weights(n)``: w^L with sum_k w^L_k p(x_k) = Int_{-1}^{1} ln((1+x)/2) p(x) dx
   exactly for deg p < n (product integration).  The moments are
@@ -30,6 +31,21 @@ def barycentric_weights(n):
     np.fill_diagonal(diff, 1.0)
     w = 1.0 / np.prod(diff, axis=1)
     return w / np.max(np.abs(w))
+
+
+def interpolation_matrix(n, u):
+    """L with (L f)_k = the degree n-1 interpolant of f (given on the n Gauss-Legendre
+    nodes) at u_k in [-1, 1] (barycentric formula; exact at the nodes)."""
+    x, _ = gauss_legendre(n)
+    bw = barycentric_weights(n)
+    u = np.atleast_1d(np.asarray(u, dtype=float))
+    diff = u[:, None] - x[None, :]
+    exact = np.abs(diff) < 1e-15
+    t = bw[None, :] / np.where(exact, 1.0, diff)
+    mat = t / t.sum(axis=1, keepdims=True)
+    rows = np.any(exact, axis=1)
+    mat[rows] = exact[rows]
+    return mat
 
 
 @lru_cache(maxsize=None)

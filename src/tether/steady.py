@@ -47,7 +47,7 @@ from . import shape_equation as se
 from .collocation import Layout, Mesh, collocation_jacobian, collocation_residual
 from .membrane import traction_jump
 from .meridian import Meridian
-from .quadrature import barycentric_weights, gauss_legendre, legendre_coefficients
+from .quadrature import legendre_coefficients
 from .rigid import ResistanceOperator, rigid_traction
 
 log = logging.getLogger("tether.steady")
@@ -341,20 +341,7 @@ def adapted_breaks(mesh, nodes, settings):
 
 def interpolate_nodes(mesh, values, new_mesh):
     """Panel-wise Lagrange interpolation of node values (panels, n, ...) to a new mesh."""
-    x, _ = gauss_legendre(mesh.n)
-    bw = barycentric_weights(mesh.n)
-    sig = new_mesh.nodes.ravel()
-    k = np.clip(np.searchsorted(mesh.breaks, sig, side="right") - 1, 0, mesh.n_panels - 1)
-    u = 2.0 * (sig - mesh.breaks[k]) / mesh.h[k] - 1.0
-    diff = u[:, None] - x[None, :]
-    exact = np.abs(diff) < 1e-15
-    diff[exact] = 1.0
-    t = bw[None, :] / diff
-    L = t / t.sum(axis=1, keepdims=True)
-    L[np.any(exact, axis=1)] = exact[np.any(exact, axis=1)]
-    v = values[k]                       # (M, n, ...)
-    out = np.einsum("mj,mj...->m...", L, v)
-    return out.reshape(new_mesh.nodes.shape + values.shape[2:])
+    return mesh.interpolate(values, new_mesh.nodes)
 
 
 def remesh_state(state, new_breaks):
@@ -363,32 +350,18 @@ def remesh_state(state, new_breaks):
     new_mesh = Mesh(np.asarray(new_breaks, dtype=float), state.n)
     ends, nodes, p = state.split()
     new_nodes = interpolate_nodes(mesh, nodes, new_mesh)
-    # panel-end values: interpolate the nodes' polynomial to the new breaks
-    sig = new_mesh.breaks
-    old_ends = {float(b): ends[i] for i, b in enumerate(mesh.breaks)}
-    new_ends = np.empty((len(sig), se.N_COMP))
-    for i, s in enumerate(sig):
-        if float(s) in old_ends:
-            new_ends[i] = old_ends[float(s)]
-        else:
-            new_ends[i] = _interp_point(mesh, nodes, s)
+    # panel-end values: kept where a break survives (they are collocation unknowns),
+    # else the nodes' polynomial at the new break
+    new_ends = mesh.interpolate(nodes, new_mesh.breaks)
+    old = np.searchsorted(mesh.breaks, new_mesh.breaks)
+    old = np.minimum(old, mesh.n_panels)
+    kept = mesh.breaks[old] == new_mesh.breaks
+    new_ends[kept] = ends[old[kept]]
     lay = Layout(new_mesh, se.N_COMP, se.N_PARAM)
     X = lay.join(new_ends, new_nodes, p)
     t_n = interpolate_nodes(mesh, state.t_n[..., None], new_mesh)[..., 0]
     t_tau = interpolate_nodes(mesh, state.t_tau[..., None], new_mesh)[..., 0]
     return replace(state, breaks=new_mesh.breaks, X=X, t_n=t_n, t_tau=t_tau)
-
-
-def _interp_point(mesh, nodes, s):
-    x, _ = gauss_legendre(mesh.n)
-    bw = barycentric_weights(mesh.n)
-    k = int(np.clip(np.searchsorted(mesh.breaks, s, side="right") - 1, 0, mesh.n_panels - 1))
-    u = 2.0 * (s - mesh.breaks[k]) / mesh.h[k] - 1.0
-    d = u - x
-    if np.any(np.abs(d) < 1e-15):
-        return nodes[k][np.argmin(np.abs(d))]
-    t = bw / d
-    return (t / t.sum()) @ nodes[k]
 
 
 # ---------------------------------------------------------------------------- seeds
