@@ -11,9 +11,16 @@
 # previous state of its chain, so the DAG follows the branch.  Every heavy rule records
 # its cost with `benchmark:` under data/benchmarks/runtime/.
 
+import os
+
 from snakemake.utils import min_version, validate
 
 min_version("9.0")
+
+# Every rule is single-threaded (threads: 1, and two jobs share the two cores): OpenBLAS
+# threads spinning against the other job made a 350 x 350 solve 50x slower.
+for _blas in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_blas, "1")
 
 
 configfile: "config/config.yaml"
@@ -64,12 +71,15 @@ rule all:
 
 
 REACH = config["benchmarks"].get("reach", {"deltas": [], "bo_max": 1000, "wall_limit": 900})
+EVOLVE_HARD = config["benchmarks"].get("evolve_hard", {"cases": []})
+EVOLVE_HARD_CASES = {f"d{fmt(c['delta'])}_bo{fmt(c['bo'])}": c for c in EVOLVE_HARD["cases"]}
 
 
 rule benchmarks:
     input:
         "figures/bie_work_precision.pdf",
         "data/benchmarks/steady_work_precision.csv",
+        "figures/evolve_work_precision.pdf",
         "figures/continuation_reach.pdf",
         "data/tables/hard_cases.md",
 
@@ -80,6 +90,7 @@ rule hard_cases:
         table="data/tables/stationary.csv",
         evolve="data/evolve/fig1.h5",
         reach=[f"data/reach/d{fmt(d)}.csv" for d in REACH["deltas"]],
+        evolve_hard=expand("data/evolve/hard/{case}.json", case=EVOLVE_HARD_CASES),
     output:
         csv="data/tables/hard_cases.csv",
         md="data/tables/hard_cases.md",
@@ -89,7 +100,33 @@ rule hard_cases:
         ENV
     shell:
         "python benchmarks/hard_cases.py {output.csv} {output.md} {input.table} "
-        "{input.evolve} {input.reach} 2> {log}"
+        "{input.evolve} {input.reach} {input.evolve_hard} 2> {log}"
+
+
+rule evolve_hard:
+    """A time-dependent hard case from the prolate spheroid; its outcome (complete, capped
+    by the wall-time limit, or failed with the solver's diagnosis) goes to the JSON."""
+    output:
+        "data/evolve/hard/{case}.json",
+    params:
+        case=lambda wc: EVOLVE_HARD_CASES[wc.case],
+        run="data/evolve/hard/{case}.h5",
+        max_wall=EVOLVE_HARD.get("max_wall"),
+        tol=EVOLVE_HARD.get("tol"),
+        dt_max=EVOLVE_HARD.get("dt_max"),
+        max_grid=EVOLVE_HARD.get("max_grid"),
+    log:
+        "logs/evolve_hard/{case}.log",
+    benchmark:
+        f"{RUNTIME}/evolve_hard/{{case}}.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/evolve_hard.py --delta {params.case[delta]} --bo {params.case[bo]} "
+        "--t-end {params.case[t_end]} --max-wall {params.max_wall} --tol {params.tol} "
+        "--dt-max {params.dt_max} --max-grid {params.max_grid} --out {params.run} "
+        "--status {output} 2> {log}"
 
 
 rule steady_work_precision:
@@ -105,6 +142,37 @@ rule steady_work_precision:
         ENV
     shell:
         "python benchmarks/steady_work_precision.py --out {output} > {log} 2>&1"
+
+
+rule evolve_work_precision:
+    """Error at a fixed time against cost of the time stepper, tolerance and grid sweeps."""
+    output:
+        "data/benchmarks/evolve_work_precision.csv",
+    log:
+        "logs/evolve_work_precision.log",
+    benchmark:
+        f"{RUNTIME}/evolve_work_precision.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/evolve_work_precision.py --out {output} > {log} 2>&1"
+
+
+rule fig_evolve_work_precision:
+    input:
+        "data/benchmarks/evolve_work_precision.csv",
+    output:
+        pdf="figures/evolve_work_precision.pdf",
+        png="figures/evolve_work_precision.png",
+        md="data/benchmarks/evolve_summary.md",
+    log:
+        "logs/fig_evolve_work_precision.log",
+    conda:
+        ENV
+    shell:
+        "(python figures/evolve_work_precision.py {input} {output.pdf} {output.png} && "
+        "python benchmarks/summarize_evolve.py {input} {output.md}) > {log} 2>&1"
 
 
 rule reach:

@@ -1,20 +1,59 @@
 """Hard cases of both solvers as one table (CSV and Markdown), from generated files only.
 
-Usage: python benchmarks/hard_cases.py OUT.csv OUT.md STATIONARY.csv EVOLVE.h5 REACH.csv ...
+Usage: python benchmarks/hard_cases.py OUT.csv OUT.md STATIONARY.csv EVOLVE.h5 [REACH.csv ...]
+           [HARD.json ...]
 
 Rows: the thinnest tether and the largest aspect ratio of the sweep, the highest Bo reached
 by each reach continuation (and how it ended), the smallest and largest Delta, and the
-time-dependent run of Fig. 1 (stationary or not, conservation, divergence).  For each:
-converged or not, residual, conservation errors, time; failures are listed as failures.
+time-dependent run of Fig. 1 (stationary or not, conservation, divergence), and the
+time-dependent hard cases (status files of benchmarks/evolve_hard.py: complete, capped by
+the wall-time limit, or failed with the solver's diagnosis).  For each: converged or not,
+residual, conservation errors, time; failures are listed as failures.  Pearls: the largest
+number of necks (prominent interior minima of r(s)) in any snapshot of a time-dependent run.
 """
+import json
 import sys
 
 import h5py
 import numpy as np
 import pandas as pd
+from scipy.signal import find_peaks
 
 
-def main(out_csv, out_md, table, evolve, *reach):
+def max_necks(f, relative_prominence=0.25):
+    """Largest number of necks over the snapshots of a run: interior local minima of r(s)
+    whose prominence exceeds ``relative_prominence`` times their radius (so that the
+    sampling ripples of a nearly cylindrical tether are not counted)."""
+    best = 0
+    for name in f["snapshots"]:
+        r = f["snapshots"][name]["r"][()]
+        idx, props = find_peaks(-r, prominence=0.0)
+        necks = props["prominences"] > relative_prominence * r[idx]
+        best = max(best, int(np.sum(necks)))
+    return best
+
+
+def evolve_row(label, path, extra_note=""):
+    with h5py.File(path, "r") as f:
+        a = f.attrs
+        necks = max_necks(f)
+        done = "stationary" if a["stationary"] else "NOT stationary"
+        return dict(case=label, solver="evolve", delta=float(a["delta"]), bo=float(a["bo"]),
+                    converged=bool(a["stationary"]),
+                    tether_radius=float(a.get("tether_radius", np.nan)),
+                    aspect_ratio=float(a.get("aspect_ratio", np.nan)),
+                    residual=float(a.get("residual", np.nan)), force_balance_error=np.nan,
+                    area_rel_error=float(a["area_drift"]),
+                    volume_rel_error=float(a["volume_drift"]),
+                    seconds=float(a["wall_seconds"]),
+                    note=f"{extra_note}t = {float(a['final_time']):.3g}; max div_s u "
+                         f"{float(a['max_surface_divergence']):.1e}; {done}; "
+                         f"max necks in snapshots {necks}" + (" (pearls)" if necks >= 2 else ""))
+
+
+def main(out_csv, out_md, table, evolve, *more):
+    reach = [p for p in more if p.endswith(".csv")]
+    hard = [p for p in more if p.endswith(".json")]
     st = pd.read_csv(table)
     rows = []
 
@@ -45,20 +84,21 @@ def main(out_csv, out_md, table, evolve, *reach):
                          seconds=float(df.seconds.sum()),
                          note=f"{status}; {int((~df.converged.astype(bool)).sum())} rejected "
                               f"steps; min r {ok.tether_radius.min():.4g}"))
-    with h5py.File(evolve, "r") as f:
-        a = f.attrs
-        rows.append(dict(case="time-dependent run (Fig. 1)", solver="evolve",
-                         delta=float(a["delta"]), bo=float(a["bo"]),
-                         converged=bool(a["stationary"]),
-                         tether_radius=float(a.get("tether_radius", np.nan)),
-                         aspect_ratio=float(a.get("aspect_ratio", np.nan)),
-                         residual=float(a.get("residual", np.nan)), force_balance_error=np.nan,
-                         area_rel_error=float(a["area_drift"]),
-                         volume_rel_error=float(a["volume_drift"]),
-                         seconds=float(a["wall_seconds"]),
-                         note=f"t = {float(a['final_time']):.3g}; max div_s u "
-                              f"{float(a['max_surface_divergence']):.1e}; "
-                              + ("stationary" if a["stationary"] else "NOT stationary")))
+    rows.append(evolve_row("time-dependent run (Fig. 1)", evolve))
+    for path in hard:
+        status = json.load(open(path))
+        label = "time-dependent hard case from prolate"
+        if status["file"]:
+            rows.append(evolve_row(label, status["file"], f"{status['outcome']}: "))
+            if status["outcome"] != "complete":
+                rows[-1]["note"] += f"; {status['reason']}"
+        else:
+            rows.append(dict(case=label, solver="evolve", delta=status["delta"],
+                             bo=status["bo"], converged=False, tether_radius=np.nan,
+                             aspect_ratio=np.nan, residual=np.nan,
+                             force_balance_error=np.nan, area_rel_error=np.nan,
+                             volume_rel_error=np.nan, seconds=status["seconds"],
+                             note=f"FAILED: {status['reason']}"))
     df = pd.DataFrame(rows)
     df.to_csv(out_csv, index=False)
     lines = ["| case | solver | Delta | Bo | converged | r | L/2r | residual | force balance | "

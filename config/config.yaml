@@ -64,3 +64,11 @@ benchmarks:
     deltas: [0.2, 0.93, 1.5]
     bo_max: 1000
     wall_limit: 1200
+  evolve_hard:         # time-dependent hard cases from the prolate spheroid (tether evolve)
+    max_wall: 1500     # [s] per run; a run stopped by this cap is reported as such
+    tol: 5.0e-6
+    dt_max: 3.0e-4
+    max_grid: 704
+    cases:
+      - {delta: 0.97, bo: 1000, t_end: 0.5}   # highest Bo of the paper's range
+      - {delta: 1.5, bo: 490, t_end: 1.0}     # largest excess area

@@ -87,5 +87,24 @@ properties:
           bo_max: {$ref: "#/definitions/positive"}
           wall_limit: {$ref: "#/definitions/positive"}
         required: [deltas, bo_max, wall_limit]
+      evolve_hard:
+        type: object
+        properties:
+          max_wall: {$ref: "#/definitions/positive"}
+          tol: {$ref: "#/definitions/positive"}
+          dt_max: {$ref: "#/definitions/positive"}
+          max_grid: {type: integer, minimum: 64}
+          cases:
+            type: array
+            items:
+              type: object
+              properties:
+                delta: {$ref: "#/definitions/positive"}
+                bo: {type: number, minimum: 0}
+                t_end: {$ref: "#/definitions/positive"}
+              required: [delta, bo, t_end]
+              additionalProperties: false
+        required: [max_wall, tol, dt_max, max_grid, cases]
+        additionalProperties: false
     required: [bie]
 required: [steady, chains, fig1, fig2, fig3, fit, benchmarks]

@@ -57,6 +57,36 @@ def test_sphere_settles_like_a_rigid_sphere_without_deforming():
     assert np.max(np.abs(g - (-bo / 3.0) * st.z - np.mean(g + bo / 3.0 * st.z))) < 1e-9
     # a drop would give -(4/15) Bo: the inextensibility is what makes it -(2/9) Bo
     assert abs(U[-1] + 4.0 * bo / 15.0) > 0.1
+    assert np.max(rec.history["shape_rate"]) < 1e-9          # no shape change at all
+
+
+def test_stationarity_needs_both_a_rigid_velocity_and_a_slow_shape_change():
+    from tether.evolve import Evolver, initial_state
+    s = EvolveSettings(N=32, stat_tol=1e-6, stat_rate=1e-3)
+    ev = Evolver(0.93, 100.0, initial_state(0.93, "prolate", s), s)
+    rigid = dict(velocity=-50.0, rigid_residual=1e-5, shape_rate=1e-4)
+    ev.last_diag = rigid
+    assert ev.stationary_now()
+    # the Fig. 1 situation at t = 1: rigid to 2e-4 |U| overall, a small daughter deforming
+    ev.last_diag = dict(rigid, shape_rate=0.17)
+    assert not ev.stationary_now()
+    ev.last_diag = dict(rigid, rigid_residual=1e-3)
+    assert not ev.stationary_now()
+
+
+def test_shape_rate_is_the_normal_velocity_times_the_larger_curvature():
+    from tether.evolve import Frame
+    N = 64
+    B = es.basis(N)
+    r, z = prolate_grid(0.93, N)
+    fr = Frame(B, r, z, 200.0, 0.0)
+    d = fr.diagnostics()
+    t = fr.terms0
+    sigma = np.abs(fr.u[:N] * t["n_r"] + (fr.u[N:] - d["velocity"]) * t["n_z"])
+    kappa = np.maximum(np.abs(t["c_m"]), np.abs(t["c_phi"]))
+    assert d["shape_rate"] == pytest.approx(np.max(sigma * kappa), rel=1e-12)
+    # a prolate spheroid at Bo = 200 is far from stationary: rate of order U kappa
+    assert d["shape_rate"] > 1e-2 * abs(d["velocity"])
 
 
 def test_bo0_energy_decreases_monotonically_at_fixed_area_and_volume():

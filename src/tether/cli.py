@@ -53,6 +53,26 @@ def _int_at_least(name, low):
     return parse
 
 
+THREADS_HELP = ("numba and BLAS threads (default: all cores; BLAS variables already set in "
+                "the environment win)")
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _limit_blas_threads(threads):
+    """Bound the BLAS/LAPACK threads to ``threads`` before numpy is loaded.
+
+    Why: OpenBLAS spins its threads; a small dense solve (the evolve tension system, N ~ 350)
+    ran 50x slower with 2 BLAS threads while another job used the second core
+    (BENCHMARKS.md section 4).  Variables already set by the user are left alone.
+    """
+    import os
+    if threads is None:
+        return
+    # (in-process callers that loaded numpy already keep their BLAS threads)
+    for name in BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(name, str(threads))
+
+
 def _set_threads(threads):
     if threads is not None:
         import numba
@@ -171,7 +191,7 @@ def build_parser():
     p.add_argument("--order", type=_int_at_least("--order", 4), default=16,
                    help="Gauss-Legendre nodes per panel (default 16)")
     p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None,
-                   help="numba threads (default: all cores)")
+                   help=THREADS_HELP)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_drag)
 
@@ -198,7 +218,8 @@ def build_parser():
                    "state (default 1e-9; the first-kind traction solve is noisy at ~1e-10)")
     p.add_argument("--max-panels", type=_int_at_least("--max-panels", 4), default=240,
                    help="refuse shapes that need more panels (default 240)")
-    p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None)
+    p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None,
+                   help=THREADS_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=cmd_steady)
 
@@ -210,6 +231,7 @@ def build_parser():
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    _limit_blas_threads(getattr(args, "threads", None))
     try:
         return args.func(args)
     except (InputError, ValueError) as exc:

@@ -3,8 +3,9 @@
     tether evolve --delta D --bo B --initial {prolate,FILE.h5} [--t-end T] --out FILE.h5
 
 Without ``--t-end`` the run continues until the shape is stationary in the frame moving
-with the centroid (criterion in :mod:`tether.evolve`: max |(u - U e_z).n| <= stat_tol
-max(|U|, 1) on 3 consecutive steps).  Output (layout in :func:`tether.evolve.write_record`):
+with the centroid (criteria in :mod:`tether.evolve`: max |u - U e_z| <= stat_tol
+max(|U|, 1) and the relative shape-change rate max |(u - U e_z).n| kappa_max <= stat_rate,
+on 3 consecutive steps).  Output (layout in :func:`tether.evolve.write_record`):
 groups ``snapshots/<k>`` (datasets s, r, z, tension; attribute time), ``history/<name>``
 (time, velocity, centroid, length, min_radius, bending_energy, area_rel_error,
 volume_rel_error, max_divergence, dt, ...), root attributes of the final state with the
@@ -33,7 +34,7 @@ from pathlib import Path
 
 
 # the argument validators are shared with the other subcommands
-from .cli import _int_at_least, _number  # noqa: E402
+from .cli import THREADS_HELP, _int_at_least, _number  # noqa: E402
 
 
 def _times(text):
@@ -74,6 +75,11 @@ def add_evolve_parser(subparsers):
     p.add_argument("--stat-tol", type=_number("--stat-tol", 0.0, strict=True), default=1e-6,
                    help="stationarity: max |u - U e_z| / max(|U|, 1) over the surface, the "
                    "velocity in the co-moving frame (default 1e-6)")
+    p.add_argument("--stat-rate", type=_number("--stat-rate", 0.0, strict=True),
+                   default=1e-3,
+                   help="stationarity: relative shape-change rate max |(u - U e_z).n| "
+                   "kappa_max per unit time, kappa_max the larger principal curvature "
+                   "(default 1e-3); both criteria must hold")
     p.add_argument("--grid", type=_int_at_least("--grid", 16), default=128,
                    help="initial Fourier grid size N (multiple of 8; adapted; default 128)")
     p.add_argument("--max-grid", type=_int_at_least("--max-grid", 16), default=640,
@@ -86,7 +92,8 @@ def add_evolve_parser(subparsers):
                    default=float("inf"), help="wall-clock cap in seconds")
     p.add_argument("--checkpoint-seconds", type=_number("--checkpoint-seconds", 0.0,
                                                         strict=True), default=60.0)
-    p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None)
+    p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None,
+                   help=THREADS_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=cmd_evolve)
     return p
@@ -156,7 +163,8 @@ def cmd_evolve(args):
         record.settings = replace(record.settings, **caps)
     if record is None:
         settings = EvolveSettings(N=args.grid, N_max=args.max_grid, tol=args.tol,
-                                  stat_tol=args.stat_tol, max_steps=args.max_steps,
+                                  stat_tol=args.stat_tol, stat_rate=args.stat_rate,
+                                  max_steps=args.max_steps,
                                   max_wall=args.max_wall)
         if args.dt_max is not None:
             settings = replace(settings, dt_max=args.dt_max)

@@ -44,12 +44,19 @@ the top quarter of the spectra of r, z or H exceeds ``tail_max`` relative, and s
 when it falls below ``tail_min``.  The shape is kept centred (volume centroid at z = 0);
 the centroid's position is integrated separately.
 
-Stationarity: the velocity in the frame moving with the centroid is zero,
-max_S |u - U e_z| <= ``stat_tol`` max(|U|, 1) on ``stat_steps`` consecutive accepted steps
-(U the centroid velocity, dz_c/dt = Int z u.n dA / V).  The full vector is tested, not only
-the shape change sigma = max_S |(u - U e_z) . n| (also recorded): at (Delta, Bo) = (0.97,
-490) the tether keeps growing by tangential flow of membrane from the mother while sigma/|U|
-is already ~1e-4.
+Stationarity: two tests on ``stat_steps`` consecutive accepted steps (U the centroid
+velocity, dz_c/dt = Int z u.n dA / V):
+
+1. the velocity in the frame moving with the centroid is small against U,
+   max_S |u - U e_z| <= ``stat_tol`` max(|U|, 1) (the full vector, not only its normal
+   part sigma = (u - U e_z) . n: a tether can grow by tangential membrane flow while
+   sigma hardly moves);
+2. the shape changes slowly on its own length scales: the relative shape-change rate
+   ``shape_rate`` = max_S |sigma| kappa_max <= ``stat_rate`` per unit time, kappa_max =
+   max(|c_m|, |c_phi|) the larger principal curvature (1 / the local radius: the tether
+   radius on a tether, the bulb radius on a bulb).  Test 1 alone is blind to thin
+   tethers and small daughters: at (0.97, 490), t = 1, the co-moving velocity is
+   1.8e-4 |U| while the daughter still deforms at 17 % per unit time (docs/dynamics.md).
 
 Checks recorded at every step: area and volume relative errors against A = 4 pi + Delta,
 V = 4 pi / 3 (raw: no correction is ever applied), max |div_s u| at the grid nodes,
@@ -105,7 +112,8 @@ class EvolveSettings:
     ell: float = 0.3            # monitor: curvature length weight
     wphi: float = 0.2           # monitor: relative weight of c_phi
     smooth: float = 0.125       # monitor smoothing (fraction of N)
-    stat_tol: float = 1e-6      # stationarity threshold (relative to max(|U|, 1))
+    stat_tol: float = 1e-6      # stationarity: co-moving velocity relative to max(|U|, 1)
+    stat_rate: float = 1e-3     # stationarity: relative shape-change rate per unit time
     stat_steps: int = 3
     max_steps: int = 1000000
     max_wall: float = float("inf")
@@ -165,7 +173,10 @@ class Frame:
         un = ugl[:M] * nr.ravel() + ugl[M:] * nz.ravel()
         vol = mer.volume()
         U = float(np.sum(w * mer.z.ravel() * un) / vol)
-        sigma = float(np.max(np.abs(ur * t["n_r"] + (uz - U) * t["n_z"])))
+        sigma_grid = np.abs(ur * t["n_r"] + (uz - U) * t["n_z"])
+        sigma = float(np.max(sigma_grid))
+        shape_rate = float(np.max(sigma_grid * np.maximum(np.abs(t["c_m"]),
+                                                          np.abs(t["c_phi"]))))
         resid = float(max(np.max(np.abs(ur)), np.max(np.abs(uz - U))))
         div = float(np.max(np.abs(self.Div @ self.u)))
         # independent check between the grid nodes: div_s of the single-layer velocity at
@@ -178,7 +189,8 @@ class Frame:
         div_gl = float(np.max(np.abs(div_gl)))
         H_gl = B.Ec0 @ self.terms0["H"]
         energy = float(2.0 * np.sum(H_gl ** 2 * w))
-        return dict(velocity=U, sigma=sigma, rigid_residual=resid, divergence=div,
+        return dict(velocity=U, sigma=sigma, shape_rate=shape_rate, rigid_residual=resid,
+                    divergence=div,
                     divergence_gl=div_gl,
                     bending_energy=energy, area=mer.area(), volume=vol,
                     length=float(np.sum(mer.ds)), min_radius=_min_radius(mer),
@@ -341,7 +353,7 @@ class Evolver:
                    bending_energy=d["bending_energy"], area_rel_error=a_err,
                    volume_rel_error=v_err, max_divergence=d["divergence"],
                    max_divergence_gl=d["divergence_gl"], dt=st.dt,
-                   sigma=d["sigma"], n_grid=st.N, tail=tail,
+                   sigma=d["sigma"], shape_rate=d["shape_rate"], n_grid=st.N, tail=tail,
                    wall=time.perf_counter() - self.wall0)
         for k in HISTORY:
             self.history[k].append(row[k])
@@ -351,7 +363,9 @@ class Evolver:
         d = self.last_diag
         # the full velocity in the co-moving frame, not only its normal part: a tether can
         # keep growing by tangential lipid flow while its shape hardly moves (Fig. 1 case)
-        return d["rigid_residual"] <= self.settings.stat_tol * max(abs(d["velocity"]), 1.0)
+        s = self.settings
+        return (d["rigid_residual"] <= s.stat_tol * max(abs(d["velocity"]), 1.0)
+                and d["shape_rate"] <= s.stat_rate)
 
     def step(self, t_limit=np.inf):
         """One accepted step (with retries); returns the step size taken."""
@@ -444,7 +458,7 @@ class Evolver:
 
 HISTORY = ("time", "velocity", "centroid", "length", "min_radius", "bending_energy",
            "area_rel_error", "volume_rel_error", "max_divergence", "max_divergence_gl", "dt",
-           "sigma", "n_grid", "tail", "wall")
+           "sigma", "shape_rate", "n_grid", "tail", "wall")
 
 
 # ---------------------------------------------------------------------------- driver
@@ -551,7 +565,8 @@ def run(record, progress=None, checkpoint=None, checkpoint_seconds=60.0):
             d = ev.last_diag
             progress(f"t = {st.t:.6g}  dt = {st.dt:.3e}  U = {d['velocity']:.8g}  "
                      f"area drift {ev.history['area_rel_error'][-1]:+.2e}  sigma/|U| "
-                     f"{d['sigma'] / max(abs(d['velocity']), 1.0):.2e}  N = {st.N}  "
+                     f"{d['sigma'] / max(abs(d['velocity']), 1.0):.2e}  shape rate "
+                     f"{d['shape_rate']:.1e}/t  N = {st.N}  "
                      f"steps {st.steps} (+{st.rejected} rejected)  {record.wall_seconds:.0f} s")
             last_print = now
         if checkpoint and now - last_ck > checkpoint_seconds:
@@ -653,7 +668,8 @@ def write_record(path, record, ev=None, final=True, extra=None):
                      volume_rel_error=abs(d["volume"] / VOLUME - 1.0),
                      residual=d["rigid_residual"] / max(abs(U), 1e-300) if record.bond > 0
                      else d["rigid_residual"],
-                     sigma=d["sigma"], n_nodes=int(ev._frame().B.M),
+                     sigma=d["sigma"], shape_rate=d["shape_rate"],
+                     n_nodes=int(ev._frame().B.M),
                      bending_energy=d["bending_energy"], meridian_length=d["length"],
                      centroid=st.z_offset + d["zc"])
         for k, v in m.items():

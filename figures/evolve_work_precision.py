@@ -1,0 +1,49 @@
+"""Work-precision plot of the time stepper from its benchmark CSV.
+
+Usage: python figures/evolve_work_precision.py data/benchmarks/evolve_work_precision.csv OUT.pdf OUT.png
+Left: errors at T (velocity, shape, centroid) against wall time as the local error
+tolerance varies (adaptive grid); right: the same errors against the Fourier grid size N
+at a fixed tolerance.  References: the finest run of each sweep (marked in the CSV).
+"""
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+ERRORS = {"velocity_error": ("U (relative)", "o-"),
+          "shape_error": ("shape [R0]", "s--"),
+          "centroid_error": ("centroid [R0]", "^:")}
+
+
+def main(csv, pdf, png):
+    df = pd.read_csv(csv, comment="#")
+    df = df[~df.reference.astype(bool)]
+    tol = df[df.sweep == "tolerance"].sort_values("tol", ascending=False)
+    res = df[df.sweep == "resolution"].sort_values("N")
+    meta = df.iloc[0]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
+    for col, (label, style) in ERRORS.items():
+        axes[0].loglog(tol.seconds, tol[col], style, ms=4, lw=1, label=label)
+        axes[1].semilogy(res.N, res[col], style, ms=4, lw=1, label=label)
+    for _, r in tol.iterrows():
+        axes[0].annotate(f"{r.tol:.0e}", (r.seconds, r.shape_error), fontsize=6,
+                         textcoords="offset points", xytext=(3, 3))
+    axes[0].set_xlabel("wall time to T [s] (one core)")
+    axes[0].set_ylabel("error at T against the finest run")
+    axes[0].set_title("local error tolerance (labels), adaptive grid", fontsize=9)
+    axes[1].set_xlabel("Fourier grid size N (fixed)")
+    axes[1].set_title(f"grid size at tol = {res.tol.iloc[0]:.0e}", fontsize=9)
+    axes[0].legend(fontsize=7)
+    for ax in axes:
+        ax.grid(True, which="major", alpha=0.3)
+    fig.suptitle(f"tether evolve: Delta = {meta.delta:g}, Bo = {meta.bo:g} from the prolate "
+                 f"spheroid, errors at T = {meta.t_end:g}", fontsize=10)
+    fig.savefig(pdf)
+    fig.savefig(png, dpi=150)
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:4])
