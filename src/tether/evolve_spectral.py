@@ -98,11 +98,11 @@ class SpectralBasis:
         self.M = tg.size
         self.Es0, self.Es1 = self.eval_sin(tg, 0), self.eval_sin(tg, 1)
         self.Ec0, self.Ec1 = self.eval_cos(tg, 0), self.eval_cos(tg, 1)
-        # grid values from GL node values: Lagrange interpolation on each panel
-        k = np.minimum((th / (2.0 * half)).astype(int), self.P - 1)
-        L = interpolation_matrix(n, (th - mids[k]) / half)
-        self.Ip_cols = (k[:, None] * n + np.arange(n)[None, :])
-        self.Ip_vals = L
+        # grid values from GL node values: Lagrange interpolation on each panel.  The q grid
+        # nodes of every panel sit at the same local coordinates u_i = (2 i + 1) / q - 1
+        # (grid and panels are both uniform in theta), so one (q, n) matrix serves all
+        # panels and the interpolation is a batched product
+        self.Ip_local = interpolation_matrix(n, (2.0 * np.arange(q) + 1.0) / q - 1.0)
 
     def _grid_sin(self, p):
         k = self.k_sin
@@ -124,12 +124,13 @@ class SpectralBasis:
 
     def grid_from_gl(self, values_gl):
         """Grid values from values at the GL nodes (last axis or flat of length M)."""
-        v = np.asarray(values_gl).reshape(-1)
-        return np.sum(v[self.Ip_cols] * self.Ip_vals, axis=1)
+        v = np.asarray(values_gl).reshape(self.P, self.n)
+        return (v @ self.Ip_local.T).reshape(self.N)
 
     def ip_matrix_left(self, A):
         """Ip @ A for a matrix A with M rows (panel-local rows, cheap)."""
-        return np.einsum("jk,jkc->jc", self.Ip_vals, A[self.Ip_cols])
+        C = A.shape[1]
+        return np.matmul(self.Ip_local, A.reshape(self.P, self.n, C)).reshape(self.N, C)
 
 
 @lru_cache(maxsize=8)
