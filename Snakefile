@@ -80,6 +80,7 @@ rule benchmarks:
         "figures/bie_work_precision.pdf",
         "data/benchmarks/steady_work_precision.csv",
         "figures/evolve_work_precision.pdf",
+        "data/benchmarks/fig1_diagnosis.json",
         "figures/continuation_reach.pdf",
         "data/tables/hard_cases.md",
 
@@ -361,6 +362,52 @@ rule evolve_fig1:
         "--tol {params.tol} {params.dt_max} --snapshots {params.snapshots} --resume "
         "--threads {threads} "
         "--out {output} 2> {log}"
+
+
+rule evolve_fig1_continued:
+    """The Fig. 1 run continued from its final state (benchmarks: the slow drift)."""
+    input:
+        "data/evolve/fig1.h5",
+    output:
+        "data/evolve/fig1_continued.h5",
+    params:
+        delta=FIG1["delta"],
+        bo=FIG1["bo"],
+        t_end=FIG1.get("continued_t_end", 1.0),
+        tol=FIG1.get("tol", 5e-6),
+        dt_max=f"--dt-max {FIG1['dt_max']}" if FIG1.get("dt_max") else "",
+    log:
+        "logs/evolve_fig1_continued.log",
+    benchmark:
+        f"{RUNTIME}/evolve_fig1_continued.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "tether evolve --delta {params.delta} --bo {params.bo} --initial {input} "
+        "--t-end {params.t_end} --tol {params.tol} {params.dt_max} --resume "
+        "--threads {threads} --out {output} 2> {log}"
+
+
+rule fig1_diagnosis:
+    """Why the Fig. 1 run is not yet stationary: resolution, the stationary state on the
+    time stepper's grid, an exact transfer to the stationary solver, the drift."""
+    input:
+        evolve="data/evolve/fig1.h5",
+        steady=f"data/states/d{fmt(FIG1['delta'])}/bo{fmt(FIG1['bo'])}.h5",
+        continued="data/evolve/fig1_continued.h5",
+    output:
+        "data/benchmarks/fig1_diagnosis.json",
+    log:
+        "logs/fig1_diagnosis.log",
+    benchmark:
+        f"{RUNTIME}/fig1_diagnosis.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/fig1_diagnosis.py --evolve {input.evolve} --steady {input.steady} "
+        "--continued {input.continued} --out {output} 2> {log}"
 
 
 rule fig1_dynamics:

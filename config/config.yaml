@@ -43,6 +43,9 @@ fig1:                  # dynamics from a prolate shape (tether evolve)
   tol: 5.0e-6          # local error per step (R0); 1e-5 lets the area drift past 1e-6
   dt_max: 3.0e-4       # steps of 5e-4 went unstable near the rear pole at t ~ 0.44
   snapshots: [0.0, 0.004, 0.016, 0.04, 0.1, 0.2, 0.4, 0.7, 1.0]
+  # benchmarks target: the run continued from its final state for this long, to measure the
+  # slow drift toward the stationary state (benchmarks/fig1_diagnosis.py, docs/dynamics.md)
+  continued_t_end: 1.0
 
 fig2:                  # shapes at fixed Delta as Bo grows
   delta: 0.93
@@ -65,7 +68,7 @@ benchmarks:
     bo_max: 1000
     wall_limit: 1200
   evolve_hard:         # time-dependent hard cases from the prolate spheroid (tether evolve)
-    max_wall: 1500     # [s] per run; a run stopped by this cap is reported as such
+    max_wall: 1200     # [s] per run; a run stopped by this cap is reported as such
     tol: 5.0e-6
     dt_max: 3.0e-4
     max_grid: 704

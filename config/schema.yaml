@@ -39,6 +39,7 @@ properties:
       tol: {$ref: "#/definitions/positive"}
       dt_max: {$ref: "#/definitions/positive"}
       snapshots: {type: array, items: {type: number, minimum: 0}}
+      continued_t_end: {$ref: "#/definitions/positive"}
     required: [enabled, delta, bo]
   fig2:
     type: object

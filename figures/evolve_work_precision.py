@@ -1,9 +1,11 @@
 """Work-precision plot of the time stepper from its benchmark CSV.
 
 Usage: python figures/evolve_work_precision.py data/benchmarks/evolve_work_precision.csv OUT.pdf OUT.png
-Left: errors at T (velocity, shape, centroid) against wall time as the local error
-tolerance varies (adaptive grid); right: the same errors against the Fourier grid size N
-at a fixed tolerance.  References: the finest run of each sweep (marked in the CSV).
+Left: errors at T (velocity, shape, centroid) against the number of accepted steps as the
+local error tolerance varies (adaptive grid; steps are the machine-independent cost, the
+wall times are in the CSV and BENCHMARKS.md), with the slope of a second-order method;
+right: the same errors against the Fourier grid size N at a fixed tolerance.  References:
+the finest run of each sweep (marked in the CSV).
 """
 import sys
 
@@ -11,6 +13,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 ERRORS = {"velocity_error": ("U (relative)", "o-"),
@@ -26,12 +30,17 @@ def main(csv, pdf, png):
     meta = df.iloc[0]
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
     for col, (label, style) in ERRORS.items():
-        axes[0].loglog(tol.seconds, tol[col], style, ms=4, lw=1, label=label)
+        axes[0].loglog(tol.steps, tol[col], style, ms=4, lw=1, label=label)
         axes[1].semilogy(res.N, res[col], style, ms=4, lw=1, label=label)
     for _, r in tol.iterrows():
-        axes[0].annotate(f"{r.tol:.0e}", (r.seconds, r.shape_error), fontsize=6,
+        axes[0].annotate(f"{r.tol:.0e}", (r.steps, r.shape_error), fontsize=6,
                          textcoords="offset points", xytext=(3, 3))
-    axes[0].set_xlabel("wall time to T [s] (one core)")
+    n0, e0 = tol.steps.iloc[0], tol.shape_error.iloc[0]
+    n = np.array([n0, tol.steps.iloc[-1]], dtype=float)
+    axes[0].loglog(n, 0.5 * e0 * (n / n0) ** -2.0, color="0.5", lw=0.8,
+                   label="slope -2 (second order)")
+    axes[0].set_xlabel("accepted steps to T")
+    axes[0].xaxis.set_minor_formatter(NullFormatter())
     axes[0].set_ylabel("error at T against the finest run")
     axes[0].set_title("local error tolerance (labels), adaptive grid", fontsize=9)
     axes[1].set_xlabel("Fourier grid size N (fixed)")

@@ -468,7 +468,11 @@ def newton_krylov_full(mesh, X, t_n, t_tau, delta, bond, max_iter=40):
             Ys = newton_krylov(residual, X / xs, inner_M=M, f_tol=1e-11, rdiff=1e-7,
                                method="lgmres", inner_maxiter=KRYLOV_INNER, maxiter=max_iter,
                                verbose=KRYLOV_VERBOSE)
-    except (NoConvergence, ValueError, np.linalg.LinAlgError) as exc:
+    except NoConvergence as exc:
+        # (scipy's message is the whole last iterate: say what happened instead)
+        raise ConvergenceError(f"Newton-Krylov on the full problem: no convergence in "
+                               f"{max_iter} iterations") from exc
+    except (ValueError, np.linalg.LinAlgError) as exc:
         raise ConvergenceError(f"Newton-Krylov on the full problem: {exc}"[:300]) from exc
     Xs = Ys * xs
     if not _admissible(lay, Xs):
