@@ -435,6 +435,7 @@ rule paper:
         bie="data/benchmarks/bie_work_precision.csv",
         steady_wp="data/benchmarks/steady_work_precision.csv",
         evolve="data/evolve/fig1.h5",
+        evolve_wp="data/benchmarks/evolve_work_precision.csv",
     output:
         "paper/reproduction.md",
     log:
@@ -443,7 +444,7 @@ rule paper:
         ENV
     shell:
         "python paper/build.py {output} {input.fit} {input.table} {input.runtime} "
-        "{input.bie} {input.steady_wp} {input.evolve} 2> {log}"
+        "{input.bie} {input.steady_wp} {input.evolve} {input.evolve_wp} 2> {log}"
 
 
 rule bie_work_precision:

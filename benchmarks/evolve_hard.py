@@ -38,11 +38,16 @@ def main(argv=None):
            "--max-grid", str(args.max_grid), "--max-wall", f"{args.max_wall:g}",
            "--threads", "1"]
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, stderr=subprocess.PIPE, text=True,
-                          env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+    lines = []
+    # progress lines are passed through as they come (the log shows the run's state)
+    with subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, bufsize=1,
+                          env={**os.environ, "OPENBLAS_NUM_THREADS": "1"}) as proc:
+        for line in proc.stderr:
+            sys.stderr.write(line)
+            sys.stderr.flush()
+            if line.strip():
+                lines = (lines + [line.rstrip()])[-20:]
     seconds = time.perf_counter() - t0
-    sys.stderr.write(proc.stderr)
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
     outcome = OUTCOMES.get(proc.returncode, "error")
     if outcome == "error":
         # bad arguments or a crash: that is a bug of the workflow, not a hard-case result

@@ -3,9 +3,11 @@ eta R0^3/kappa), with the stationary state of the same (Delta, Bo) for compariso
 
 Usage: python figures/fig1_dynamics.py OUT.pdf OUT.png EVOLVE.h5 STEADY.h5
 Top: shapes to scale, side by side (front pole at the bottom); the last one in red is the
-stationary solution of `tether steady`.  Bottom: settling velocity U(t) and minimum radius
-against time, with the stationary values as dashed lines.
+stationary solution of `tether steady`.  Bottom: settling velocity U(t), minimum radius and
+(files that record it) the relative shape-change rate max |(u - U e_z).n| kappa_max against
+time, with the stationary values and the stationarity threshold as dashed lines.
 """
+import json
 import sys
 
 import h5py
@@ -19,7 +21,9 @@ def main(pdf, png, evolve, steady):
         a = dict(f.attrs)
         snaps = [(float(g.attrs["time"]), g["r"][()], g["z"][()])
                  for _, g in sorted(f["snapshots"].items())]
-        hist = {k: f["history"][k][()] for k in ("time", "velocity", "min_radius")}
+        hist = {k: f["history"][k][()] for k in ("time", "velocity", "min_radius",
+                                                 "shape_rate") if k in f["history"]}
+        settings = json.loads(a["settings"])
     sa, _, rs, zs, _ = read_profile(steady)
     fig = plt.figure(figsize=(9.0, 6.6))
     ax = fig.add_axes([0.02, 0.36, 0.96, 0.6])
@@ -37,17 +41,26 @@ def main(pdf, png, evolve, steady):
     ax.set_title(f"$\\Delta$ = {a['delta']:g}, Bo = {a['bo']:g}: settling from a prolate "
                  f"spheroid (time in $\\eta R_0^3/\\kappa$; {status} at t = "
                  f"{a['final_time']:.3g})", fontsize=9)
-    ax1 = fig.add_axes([0.08, 0.07, 0.38, 0.22])
+    rate = "shape_rate" in hist and np.any(np.isfinite(hist["shape_rate"]))
+    width = 0.235 if rate else 0.38
+    ax1 = fig.add_axes([0.07, 0.07, width, 0.22])
     ax1.plot(hist["time"], hist["velocity"], "k", lw=1)
     ax1.axhline(sa["velocity"], color="C3", ls="--", lw=0.8)
     ax1.set_xlabel("t")
     ax1.set_ylabel("U")
-    ax2 = fig.add_axes([0.58, 0.07, 0.38, 0.22])
+    gap = 0.095 if rate else 0.13
+    ax2 = fig.add_axes([0.07 + width + gap, 0.07, width, 0.22])
     ax2.semilogy(hist["time"], hist["min_radius"], "k", lw=1)
     if np.isfinite(sa.get("tether_radius", np.nan)):
         ax2.axhline(sa["tether_radius"], color="C3", ls="--", lw=0.8)
     ax2.set_xlabel("t")
     ax2.set_ylabel("minimum radius")
+    if rate:
+        ax3 = fig.add_axes([0.07 + 2 * (width + gap), 0.07, width, 0.22])
+        ax3.semilogy(hist["time"], hist["shape_rate"], "k", lw=1)
+        ax3.axhline(settings["stat_rate"], color="0.5", ls="--", lw=0.8)
+        ax3.set_xlabel("t")
+        ax3.set_ylabel("shape-change rate [1/t]")
     save(fig, pdf, png)
 
 

@@ -3,7 +3,8 @@
 Every number is read from a generated file (the fit JSON, the state table, the runtime
 table, the benchmark CSVs, the evolve file); nothing is typed by hand.  Usage:
 
-    python paper/build.py OUT.md LAMBDA.json STATIONARY.csv RUNTIME.csv BIE.csv STEADY_WP.csv EVOLVE.h5
+    python paper/build.py OUT.md LAMBDA.json STATIONARY.csv RUNTIME.csv BIE.csv STEADY_WP.csv
+        EVOLVE.h5 EVOLVE_WP.csv
 """
 import json
 import sys
@@ -17,12 +18,15 @@ def _err(e):
     return "rounding (< 2e-16)" if e < 2.3e-16 else f"{e:.0e}"
 
 
-def main(out, fit_json, table, runtime, bie, steady_wp, evolve):
+def main(out, fit_json, table, runtime, bie, steady_wp, evolve, evolve_wp):
     fit = json.load(open(fit_json))
     st = pd.read_csv(table)
     rt = pd.read_csv(runtime)
     b = pd.read_csv(bie, comment="#")
     wp = pd.read_csv(steady_wp, comment="#")
+    ewp = pd.read_csv(evolve_wp, comment="#")
+    ewp_tol = ewp[(ewp.sweep == "tolerance") & ~ewp.reference.astype(bool)].sort_values("tol")
+    ewp_res = ewp[(ewp.sweep == "resolution") & ~ewp.reference.astype(bool)].sort_values("N")
     tet = st[st.has_tether.astype(bool)]
     bal = 2 * tet.tether_radius ** 2 * tet.junction_tension
     g2 = tet.daughter_tension * 2 * tet.daughter_radius_pole ** 2
@@ -66,13 +70,26 @@ def main(out, fit_json, table, runtime, bie, steady_wp, evolve):
         f"{st.area_rel_error.max():.0e}, volume {st.volume_rel_error.max():.0e} (from the node "
         f"positions), force balance {st.force_balance_error.max():.0e}; time-dependent run: "
         f"area drift {ev['area_drift']:.1e}, volume {ev['volume_drift']:.1e}, max div_s u "
-        f"{ev['max_surface_divergence']:.0e} | tables, `data/evolve/fig1.h5` |",
+        f"{ev['max_surface_divergence']:.0e} at the grid nodes where it is imposed "
+        f"({ev['max_surface_divergence_gl']:.0e} between them: a resolution measure) | "
+        "tables, `data/evolve/fig1.h5` |",
         f"| Fig. 1: from a prolate shape a tether grows and the shape becomes stationary | "
         f"tether formed by t ~ 0.1; at t = {ev['final_time']:.3g} "
         + ("stationary" if ev.get("stationary") else
            f"not yet stationary (U = {ev['velocity']:.2f} against the stationary solution's "
            f"{float(st[(st.delta == ev['delta']) & (st.bo == ev['bo'])].velocity.iloc[0]):.2f})")
-        + " | figures/fig1_dynamics.pdf |",
+        + (f"; relative shape-change rate {ev['shape_rate']:.2f} per unit time"
+           if "shape_rate" in ev else "")
+        + "; still drifting toward the stationary state (docs/dynamics.md) | "
+          "figures/fig1_dynamics.pdf, "
+          "`data/benchmarks/fig1_diagnosis.json` (target `benchmarks`) |",
+        f"| (time stepping accuracy) | second order: error at T = {ewp_tol.t_end.iloc[0]:g} "
+        f"from {ewp_tol.shape_error.max():.0e} to {ewp_tol.shape_error.min():.0e} (shape, "
+        f"R0) as the tolerance goes from {ewp_tol.tol.max():.0e} to {ewp_tol.tol.min():.0e} "
+        f"({ewp_tol.steps.min()} to {ewp_tol.steps.max()} steps); spectral in the grid: "
+        f"{ewp_res.shape_error.max():.0e} at N = {ewp_res.N.min()} to "
+        f"{ewp_res.shape_error.min():.0e} at N = {ewp_res.N.max()} | "
+        "`data/benchmarks/evolve_work_precision.csv` |",
         f"| cost | a stationary state from its neighbour in {wp304.seconds:.1f} s (one core) "
         f"at (0.93, 304) with U, r, L to {max(wp304.err_velocity, wp304.err_tether_radius, wp304.err_tether_length):.0e}; "
         f"the whole sweep {rt.job_seconds.sum() / 60:.0f} CPU-minutes; rigid-spheroid drag "

@@ -68,7 +68,7 @@ def test_stationarity_needs_both_a_rigid_velocity_and_a_slow_shape_change():
     ev.last_diag = rigid
     assert ev.stationary_now()
     # the Fig. 1 situation at t = 1: rigid to 2e-4 |U| overall, a small daughter deforming
-    ev.last_diag = dict(rigid, shape_rate=0.17)
+    ev.last_diag = dict(rigid, shape_rate=0.15)
     assert not ev.stationary_now()
     ev.last_diag = dict(rigid, rigid_residual=1e-3)
     assert not ev.stationary_now()

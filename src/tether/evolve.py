@@ -56,7 +56,7 @@ velocity, dz_c/dt = Int z u.n dA / V):
    max(|c_m|, |c_phi|) the larger principal curvature (1 / the local radius: the tether
    radius on a tether, the bulb radius on a bulb).  Test 1 alone is blind to thin
    tethers and small daughters: at (0.97, 490), t = 1, the co-moving velocity is
-   1.8e-4 |U| while the daughter still deforms at 17 % per unit time (docs/dynamics.md).
+   1.8e-4 |U| while the daughter still deforms at 15 % per unit time (docs/dynamics.md).
 
 Checks recorded at every step: area and volume relative errors against A = 4 pi + Delta,
 V = 4 pi / 3 (raw: no correction is ever applied), max |div_s u| at the grid nodes,
@@ -361,8 +361,8 @@ class Evolver:
 
     def stationary_now(self):
         d = self.last_diag
-        # the full velocity in the co-moving frame, not only its normal part: a tether can
-        # keep growing by tangential lipid flow while its shape hardly moves (Fig. 1 case)
+        # both tests (module docstring): the co-moving velocity against U, and the shape
+        # change on the shape's own length scales, which the first misses on a thin tether
         s = self.settings
         return (d["rigid_residual"] <= s.stat_tol * max(abs(d["velocity"]), 1.0)
                 and d["shape_rate"] <= s.stat_rate)

@@ -1,0 +1,76 @@
+"""Dense solves with 1 or 2 BLAS threads, alone and beside a busy process (why jobs use 1).
+
+Usage: python benchmarks/blas_threads.py --out data/benchmarks/blas_threads.csv
+
+For n = 352 (the evolve tension system at N = 352) and n = 1056 (its stage system), the
+median of 7 solves of a random n x n system is timed in a fresh interpreter with
+OPENBLAS_NUM_THREADS = 1 or 2, once on an otherwise idle machine and once while a
+single-threaded busy process (matrix products) occupies one core, which is the situation
+of two Snakemake jobs on two cores.  Columns: n, blas_threads, competitor, median_seconds.
+"""
+import argparse
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+TIMER = r"""
+import time, numpy as np
+n = {n}
+rng = np.random.default_rng(0)
+A = rng.random((n, n)) + n * np.eye(n); b = rng.random(n)
+np.linalg.solve(A, b)
+ts = []
+for _ in range(7):
+    t0 = time.perf_counter(); np.linalg.solve(A, b); ts.append(time.perf_counter() - t0)
+print(sorted(ts)[3])
+"""
+
+BUSY = r"""
+import numpy as np
+A = np.random.default_rng(1).random((600, 600))
+while True:
+    A = A @ A; A /= np.abs(A).max()
+"""
+
+
+def timed(n, threads):
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}
+    out = subprocess.run([sys.executable, "-c", TIMER.format(n=n)], env=env, check=True,
+                         capture_output=True, text=True).stdout
+    return float(out.strip())
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    rows = []
+    for competitor in (False, True):
+        busy = None
+        if competitor:
+            env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+            busy = subprocess.Popen([sys.executable, "-c", BUSY], env=env)
+            time.sleep(1.0)
+        try:
+            for n in (352, 1056):
+                for threads in (1, 2):
+                    t = timed(n, threads)
+                    rows.append((n, threads, competitor, t))
+                    print(f"n = {n}, {threads} BLAS threads, competitor {competitor}: "
+                          f"{t * 1e3:.2f} ms", file=sys.stderr, flush=True)
+        finally:
+            if busy is not None:
+                busy.kill()
+                busy.wait()
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(f"{args.out}.tmp")
+    tmp.write_text("n,blas_threads,competitor,median_seconds\n"
+                   + "".join(f"{n},{k},{c},{t:.6g}\n" for n, k, c, t in rows))
+    os.replace(tmp, args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
