@@ -17,8 +17,8 @@ from snakemake.utils import min_version, validate
 
 min_version("9.0")
 
-# Every rule is single-threaded (threads: 1, and two jobs share the two cores): OpenBLAS
-# threads spinning against the other job made a 350 x 350 solve 50x slower.
+# Every rule is single-threaded (threads: 1, and two jobs share the two cores): two jobs
+# with 2 OpenBLAS threads each made a 1056 x 1056 solve 10x slower (BENCHMARKS.md 4d).
 for _blas in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_blas, "1")
 

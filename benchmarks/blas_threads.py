@@ -4,9 +4,10 @@ Usage: python benchmarks/blas_threads.py --out data/benchmarks/blas_threads.csv
 
 For n = 352 (the evolve tension system at N = 352) and n = 1056 (its stage system), the
 median of 7 solves of a random n x n system is timed in a fresh interpreter with
-OPENBLAS_NUM_THREADS = 1 or 2, once on an otherwise idle machine and once while a
-single-threaded busy process (matrix products) occupies one core, which is the situation
-of two Snakemake jobs on two cores.  Columns: n, blas_threads, competitor, median_seconds.
+OPENBLAS_NUM_THREADS = 1 or 2: on an otherwise idle machine, and beside a busy process
+(matrix products) that itself uses 1 or 2 BLAS threads -- two Snakemake jobs on two
+cores, with and without the one-thread rule.  Columns: n, blas_threads,
+competitor_threads (0: no competitor), median_seconds.
 """
 import argparse
 import os
@@ -47,10 +48,11 @@ def main(argv=None):
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     rows = []
-    for competitor in (False, True):
+    for competitor in (0, 1, 2):
         busy = None
         if competitor:
-            env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+            env = {**os.environ, "OPENBLAS_NUM_THREADS": str(competitor),
+                   "OMP_NUM_THREADS": str(competitor)}
             busy = subprocess.Popen([sys.executable, "-c", BUSY], env=env)
             time.sleep(1.0)
         try:
@@ -58,7 +60,7 @@ def main(argv=None):
                 for threads in (1, 2):
                     t = timed(n, threads)
                     rows.append((n, threads, competitor, t))
-                    print(f"n = {n}, {threads} BLAS threads, competitor {competitor}: "
+                    print(f"n = {n}, {threads} BLAS threads, competitor threads {competitor}: "
                           f"{t * 1e3:.2f} ms", file=sys.stderr, flush=True)
         finally:
             if busy is not None:
@@ -66,7 +68,7 @@ def main(argv=None):
                 busy.wait()
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(f"{args.out}.tmp")
-    tmp.write_text("n,blas_threads,competitor,median_seconds\n"
+    tmp.write_text("n,blas_threads,competitor_threads,median_seconds\n"
                    + "".join(f"{n},{k},{c},{t:.6g}\n" for n, k, c, t in rows))
     os.replace(tmp, args.out)
     return 0

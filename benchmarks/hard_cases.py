@@ -13,6 +13,7 @@ number of necks (prominent interior minima of r(s)) in any snapshot of a time-de
 """
 import json
 import sys
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -93,12 +94,25 @@ def main(out_csv, out_md, table, evolve, *more):
             if status["outcome"] != "complete":
                 rows[-1]["note"] += f"; {status['reason']}"
         else:
-            rows.append(dict(case=label, solver="evolve", delta=status["delta"],
-                             bo=status["bo"], converged=False, tether_radius=np.nan,
-                             aspect_ratio=np.nan, residual=np.nan,
-                             force_balance_error=np.nan, area_rel_error=np.nan,
-                             volume_rel_error=np.nan, seconds=status["seconds"],
-                             note=f"FAILED: {status['reason']}"))
+            # no result file: the last checkpoint (if any) says how far the run got
+            partial = Path(path).with_suffix(".h5.partial")
+            row = dict(case=label, solver="evolve", delta=status["delta"], bo=status["bo"],
+                       converged=False, tether_radius=np.nan, aspect_ratio=np.nan,
+                       residual=np.nan, force_balance_error=np.nan, area_rel_error=np.nan,
+                       volume_rel_error=np.nan, seconds=status["seconds"],
+                       note=f"FAILED: {status['reason']}")
+            if partial.exists():
+                with h5py.File(partial, "r") as f:
+                    a = f.attrs
+                    row.update(area_rel_error=float(a["area_drift"]),
+                               volume_rel_error=float(a["volume_drift"]))
+                    necks = max_necks(f)
+                    row["note"] += (f" Last checkpoint: t = {float(a['final_time']):.3g}, "
+                                    f"N = {int(a['n_grid'])}, max div_s u "
+                                    f"{float(a['max_surface_divergence']):.1e}, max necks "
+                                    f"in snapshots {necks}"
+                                    + (" (pearls)." if necks >= 2 else "."))
+            rows.append(row)
     df = pd.DataFrame(rows)
     df.to_csv(out_csv, index=False)
     lines = ["| case | solver | Delta | Bo | converged | r | L/2r | residual | force balance | "

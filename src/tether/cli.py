@@ -61,9 +61,10 @@ BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THR
 def _limit_blas_threads(threads):
     """Bound the BLAS/LAPACK threads to ``threads`` before numpy is loaded.
 
-    Why: OpenBLAS spins its threads; a small dense solve (the evolve tension system, N ~ 350)
-    ran 50x slower with 2 BLAS threads while another job used the second core
-    (BENCHMARKS.md section 4).  Variables already set by the user are left alone.
+    Why: OpenBLAS spins its threads; two jobs with 2 BLAS threads each on 2 cores made the
+    evolve stage solve (n = 1056) 10x slower than with one thread each
+    (benchmarks/blas_threads.py, BENCHMARKS.md section 4d).  Variables already set by the
+    user are left alone.
     """
     import os
     if threads is None:
