@@ -81,6 +81,7 @@ rule benchmarks:
         "data/benchmarks/steady_work_precision.csv",
         "figures/evolve_work_precision.pdf",
         "data/benchmarks/fig1_diagnosis.json",
+        "data/benchmarks/blas_threads.csv",
         "figures/continuation_reach.pdf",
         "data/tables/hard_cases.md",
 
@@ -174,6 +175,18 @@ rule fig_evolve_work_precision:
     shell:
         "(python figures/evolve_work_precision.py {input} {output.pdf} {output.png} && "
         "python benchmarks/summarize_evolve.py {input} {output.md}) > {log} 2>&1"
+
+
+rule blas_threads:
+    """Dense solves with 1 or 2 BLAS threads beside a busy process (why every job uses 1)."""
+    output:
+        "data/benchmarks/blas_threads.csv",
+    log:
+        "logs/blas_threads.log",
+    conda:
+        ENV
+    shell:
+        "python benchmarks/blas_threads.py --out {output} 2> {log}"
 
 
 rule reach:
