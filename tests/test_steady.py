@@ -310,3 +310,23 @@ def test_branch_guard_rejects_a_velocity_off_the_prediction():
         steady._check_same_branch(state, None, state, S(62.5, -13.048), "bond", 62.5)
     with pytest.raises(steady.BranchJump):
         steady._check_same_branch(S(0.0, 0.0), None, S(0.0, 0.0), S(25.0, -4.0), "bond", 25.0)
+
+
+@pytest.mark.slow
+def test_newton_krylov_rescue_of_a_stalled_outer_iteration():
+    # on the thinnest tethers the traction fixed point stalls above its tolerance; the
+    # rescue then solves the full problem by Newton-Krylov from the last iterate.  Forced
+    # here by allowing too few outer iterations: the result must equal the normal solve,
+    # and without the rescue the stall is an error, not a silent result.
+    settings = steady.SteadySettings(mesh_tol=1e-8)
+    st, _ = steady.continuation(0.93, 294.0, settings=settings)
+    normal = steady.solve_state(0.93, 304.0, seed=st, settings=settings)
+    assert normal.info["outer_iterations"] > 3 and not normal.info["krylov_used"]
+    short = replace(settings, max_outer=3)
+    rescued = steady.solve_state(0.93, 304.0, seed=st, settings=short)
+    assert rescued.info["krylov_used"] and rescued.info["krylov_evaluations"] > 0
+    assert abs(rescued.velocity / normal.velocity - 1) < 1e-9
+    assert rescued.info["force_balance_error"] < 1e-10
+    assert rescued.info["residual"] < 10 * normal.info["residual"] + 1e-8
+    with pytest.raises(steady.ConvergenceError, match="after 3 outer iterations"):
+        steady.solve_state(0.93, 304.0, seed=st, settings=replace(short, newton_krylov=False))

@@ -18,12 +18,14 @@ Algorithm (one state):
 3. mesh adaptation: panels whose Legendre tails of psi, H or gamma exceed ``mesh_tol`` are
    split, pairs of over-resolved panels are merged, and 1-2 are repeated.
 
-Rescue: when the frozen-traction Newton of step 1 finds no solution (its Jacobian nearly
-singular: e.g. Delta = 0.8 near Bo = 258, where the fixed point stalls although the family
-continues), the full problem R(X) = C(X, t_rig(X)) = 0 (traction recomputed by the boundary
-integral for every trial shape) is solved by Newton-Krylov (LGMRES preconditioned by the
-sparse LU of the frozen-traction Jacobian, unknowns scaled to O(1)), and steps 1-2 resume
-from its solution.
+Rescue (at most once per solve): when the frozen-traction Newton of step 1 finds no
+solution (its Jacobian nearly singular: e.g. Delta = 0.8 near Bo = 258, where the fixed
+point stalls although the family continues), or when the outer iteration of step 2 stalls
+above its tolerance for ``max_outer`` iterations (the thinnest tethers, r < 0.007), the
+full problem R(X) = C(X, t_rig(X)) = 0 (traction recomputed by the boundary integral for
+every trial shape) is solved by Newton-Krylov (LGMRES preconditioned by the sparse LU of
+the frozen-traction Jacobian, unknowns scaled to O(1)); steps 1-2 resume from its solution
+(first case) or step 3 follows (second case).
 
 Convergence is then checked independently of the solver's own equations: the membrane
 force of the final shape is recomputed by spectral differentiation of r(s), z(s)
@@ -586,10 +588,28 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
                 break
             tvec = acc.step(tvec, tnew)
         if not converged:
-            raise ConvergenceError(
-                f"stationary solver: no convergence at Delta={delta:g}, Bo={bond:g} after "
-                f"{settings.max_outer} outer iterations (last traction change {dt:.2e}); "
-                "try a closer seed (smaller continuation step)")
+            message = (f"stationary solver: no convergence at Delta={delta:g}, Bo={bond:g} "
+                       f"after {settings.max_outer} outer iterations (last traction change "
+                       f"{dt:.2e}); try a closer seed (smaller continuation step)")
+            if krylov["used"] or krylov["failure"] or not settings.newton_krylov:
+                raise ConvergenceError(message)
+            # the fixed point on the traction stalls (on the thinnest tethers the traction
+            # change stops decreasing at 1e-9-1e-8): solve the full problem by Newton-Krylov
+            # from the current iterate, whose residual then certifies the state
+            t_cur = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
+            try:
+                X, t_n_k, t_tau_k, nev, secs = newton_krylov_full(
+                    mesh, X, *t_cur, delta, bond, settings.krylov_iterations)
+            except ConvergenceError as kexc:
+                krylov["failure"] = str(kexc)[:200]
+                raise ConvergenceError(f"{message}; rescue by {kexc}") from kexc
+            krylov.update(used=True, evaluations=nev, seconds=secs)
+            if progress:
+                progress(f"Bo {bond:g}: outer iteration stalled; Newton-Krylov on the full "
+                         f"problem converged ({nev} residuals, {secs:.1f} s)")
+            tvec = np.concatenate([t_n_k.ravel(), t_tau_k.ravel()])
+            _, _, rig, op, mer = rigid_traction_at_nodes(mesh, X)
+            converged = True
         t_n, t_tau = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
         nodes = problem.layout.split(X)[1]
         new_breaks = adapted_breaks(mesh, nodes, settings)
