@@ -78,7 +78,7 @@ EVOLVE_HARD_CASES = {f"d{fmt(c['delta'])}_bo{fmt(c['bo'])}": c for c in EVOLVE_H
 rule benchmarks:
     input:
         "figures/bie_work_precision.pdf",
-        "data/benchmarks/steady_work_precision.csv",
+        "figures/steady_work_precision.pdf",
         "figures/evolve_work_precision.pdf",
         "data/benchmarks/fig1_diagnosis.json",
         "data/benchmarks/blas_threads.csv",
@@ -144,6 +144,22 @@ rule steady_work_precision:
         ENV
     shell:
         "python benchmarks/steady_work_precision.py --out {output} > {log} 2>&1"
+
+
+rule fig_steady_work_precision:
+    input:
+        "data/benchmarks/steady_work_precision.csv",
+    output:
+        pdf="figures/steady_work_precision.pdf",
+        png="figures/steady_work_precision.png",
+        md="data/benchmarks/steady_summary.md",
+    log:
+        "logs/fig_steady_work_precision.log",
+    conda:
+        ENV
+    shell:
+        "(python figures/steady_work_precision.py {input} {output.pdf} {output.png} && "
+        "python benchmarks/summarize_steady.py {input} {output.md}) > {log} 2>&1"
 
 
 rule evolve_work_precision:

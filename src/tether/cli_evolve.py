@@ -87,6 +87,11 @@ def add_evolve_parser(subparsers):
     p.add_argument("--dt-max", type=_number("--dt-max", 0.0, strict=True), default=None,
                    help="cap on the time step (default none); the Rosenbrock-W steps grow "
                    "unstable near a thin tether's rear pole beyond ~5e-4 at Bo ~ 500")
+    p.add_argument("--filter-order", type=_int_at_least("--filter-order", 0), default=36,
+                   help="order p of the exponential filter exp(-36 (k/N)^p) applied to r, z "
+                   "after each remeshing (default 36: removes the top ~10 %% of the modes; "
+                   "16 damps from ~0.6 N and keeps steps of 1e-3 stable at the rear pole of "
+                   "the Fig. 1 tether; 0: no filter)")
     p.add_argument("--max-steps", type=_int_at_least("--max-steps", 1), default=1000000)
     p.add_argument("--max-wall", type=_number("--max-wall", 0.0, strict=True),
                    default=float("inf"), help="wall-clock cap in seconds")
@@ -165,7 +170,7 @@ def cmd_evolve(args):
         settings = EvolveSettings(N=args.grid, N_max=args.max_grid, tol=args.tol,
                                   stat_tol=args.stat_tol, stat_rate=args.stat_rate,
                                   max_steps=args.max_steps,
-                                  max_wall=args.max_wall)
+                                  max_wall=args.max_wall, filter_order=args.filter_order)
         if args.dt_max is not None:
             settings = replace(settings, dt_max=args.dt_max)
         try:
