@@ -374,6 +374,7 @@ rule evolve_fig1:
         t_end=f"--t-end {FIG1['t_end']}" if FIG1.get("t_end") is not None else "",
         tol=FIG1.get("tol", 5e-6),
         dt_max=f"--dt-max {FIG1['dt_max']}" if FIG1.get("dt_max") else "",
+        filter_order=f"--filter-order {FIG1['filter_order']}" if "filter_order" in FIG1 else "",
         snapshots=",".join(str(t) for t in FIG1.get("snapshots", [])),
     log:
         "logs/evolve_fig1.log",
@@ -388,7 +389,8 @@ rule evolve_fig1:
         ENV
     shell:
         "tether evolve --delta {params.delta} --bo {params.bo} --initial prolate {params.t_end} "
-        "--tol {params.tol} {params.dt_max} --snapshots {params.snapshots} --resume "
+        "--tol {params.tol} {params.dt_max} {params.filter_order} "
+        "--snapshots {params.snapshots} --resume "
         "--threads {threads} "
         "--out {output} 2> {log}"
 
@@ -405,6 +407,7 @@ rule evolve_fig1_continued:
         t_end=FIG1.get("continued_t_end", 1.0),
         tol=FIG1.get("tol", 5e-6),
         dt_max=f"--dt-max {FIG1['dt_max']}" if FIG1.get("dt_max") else "",
+        filter_order=f"--filter-order {FIG1['filter_order']}" if "filter_order" in FIG1 else "",
     log:
         "logs/evolve_fig1_continued.log",
     benchmark:
@@ -414,7 +417,7 @@ rule evolve_fig1_continued:
         ENV
     shell:
         "tether evolve --delta {params.delta} --bo {params.bo} --initial {input} "
-        "--t-end {params.t_end} --tol {params.tol} {params.dt_max} --resume "
+        "--t-end {params.t_end} --tol {params.tol} {params.dt_max} {params.filter_order} --resume "
         "--threads {threads} --out {output} 2> {log}"
 
 

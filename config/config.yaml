@@ -41,7 +41,10 @@ fig1:                  # dynamics from a prolate shape (tether evolve)
   # lengthens by tangential membrane flow, see docs/dynamics.md): the default run stops here
   t_end: 1.0
   tol: 5.0e-6          # local error per step (R0); 1e-5 lets the area drift past 1e-6
-  dt_max: 3.0e-4       # steps of 5e-4 went unstable near the rear pole at t ~ 0.44
+  # filter exp(-36 (k/N)^16) on r, z after each remeshing: with the default order 36, steps
+  # above ~5e-4 excited a grid-scale mode at the rear pole near t ~ 0.44 and a step cap of
+  # 3e-4 was needed; order 16 runs without a cap (BENCHMARKS.md section 4b)
+  filter_order: 16
   snapshots: [0.0, 0.004, 0.016, 0.04, 0.1, 0.2, 0.4, 0.7, 1.0]
   # benchmarks target: the run continued from its final state for this long, to measure the
   # slow drift toward the stationary state (benchmarks/fig1_diagnosis.py, docs/dynamics.md)

@@ -38,6 +38,7 @@ properties:
       t_end: {type: [number, "null"]}
       tol: {$ref: "#/definitions/positive"}
       dt_max: {$ref: "#/definitions/positive"}
+      filter_order: {type: integer, minimum: 0}
       snapshots: {type: array, items: {type: number, minimum: 0}}
       continued_t_end: {$ref: "#/definitions/positive"}
     required: [enabled, delta, bo]
