@@ -1,5 +1,6 @@
 """The time-dependent solver: exact sphere, Bo = 0 relaxation, temporal order, conservation,
 agreement with the stationary solver, command line (output, errors, resume)."""
+import json
 import subprocess
 import sys
 
@@ -165,7 +166,10 @@ def test_bad_input_names_the_parameter(tmp_path):
                        (["--delta", "0.9", "--bo", "-3"], "--bo"),
                        (["--delta", "0.9", "--bo", "nan"], "--bo"),
                        (["--delta", "0.9", "--bo", "1", "--t-end", "0"], "--t-end"),
-                       (["--delta", "0.9", "--bo", "1", "--initial", "nope.h5"], "--initial")):
+                       (["--delta", "0.9", "--bo", "1", "--initial", "nope.h5"], "--initial"),
+                       (["--delta", "0.9", "--bo", "1", "--filter-order", "-1"],
+                        "--filter-order"),
+                       (["--delta", "0.9", "--bo", "1", "--stat-rate", "0"], "--stat-rate")):
         proc = _cli(*args, "--out", str(out))
         assert proc.returncode == 2, proc.stderr
         assert word in proc.stderr and "Traceback" not in proc.stderr
@@ -183,9 +187,10 @@ def test_cli_output_and_resume(tmp_path):
               "daughter_radius", "junction_tension", "daughter_tension", "aspect_ratio",
               "area_rel_error", "volume_rel_error", "residual", "n_nodes", "wall_seconds",
               "version", "stationary", "final_time", "area_drift", "volume_drift",
-              "max_surface_divergence"):
+              "max_surface_divergence", "shape_rate"):
         assert k in a, k
     assert a["complete"] and abs(a["final_time"] - 0.004) < 1e-12
+    assert json.loads(a["settings"])["filter_order"] == 36      # the documented default
     assert a["area_drift"] < 1e-7 and a["max_surface_divergence"] < 1e-8
     with h5py.File(full) as f:
         snaps = [f["snapshots"][k] for k in sorted(f["snapshots"])]
@@ -193,7 +198,7 @@ def test_cli_output_and_resume(tmp_path):
         for g in snaps:
             assert {"s", "r", "z", "tension"} <= set(g)
         for k in ("time", "velocity", "centroid", "length", "min_radius", "bending_energy",
-                  "area_rel_error", "volume_rel_error", "max_divergence", "dt"):
+                  "area_rel_error", "volume_rel_error", "max_divergence", "dt", "shape_rate"):
             assert len(f["history"][k]) == len(f["history"]["time"]) > 3
     # interrupted after 3 steps (exit 4, file marked incomplete), then resumed
     part = tmp_path / "part.h5"
