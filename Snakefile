@@ -82,6 +82,7 @@ rule benchmarks:
         "figures/evolve_work_precision.pdf",
         "data/benchmarks/fig1_diagnosis.json",
         "data/benchmarks/blas_threads.csv",
+        "paper/benchmarks.md",
         "figures/continuation_reach.pdf",
         "data/tables/hard_cases.md",
 
@@ -191,6 +192,25 @@ rule fig_evolve_work_precision:
     shell:
         "(python figures/evolve_work_precision.py {input} {output.pdf} {output.png} && "
         "python benchmarks/summarize_evolve.py {input} {output.md}) > {log} 2>&1"
+
+
+rule paper_benchmarks:
+    """The write-up's benchmark part: work-precision and hard cases, from generated files."""
+    input:
+        bie="data/benchmarks/bie_work_precision.csv",
+        steady_wp="data/benchmarks/steady_work_precision.csv",
+        evolve_wp="data/benchmarks/evolve_work_precision.csv",
+        hard="data/tables/hard_cases.md",
+        diagnosis="data/benchmarks/fig1_diagnosis.json",
+    output:
+        "paper/benchmarks.md",
+    log:
+        "logs/paper_benchmarks.log",
+    conda:
+        ENV
+    shell:
+        "python paper/build_benchmarks.py {output} {input.bie} {input.steady_wp} "
+        "{input.evolve_wp} {input.hard} {input.diagnosis} 2> {log}"
 
 
 rule blas_threads:
