@@ -56,7 +56,7 @@ velocity, dz_c/dt = Int z u.n dA / V):
    max(|c_m|, |c_phi|) the larger principal curvature (1 / the local radius: the tether
    radius on a tether, the bulb radius on a bulb).  Test 1 alone is blind to thin
    tethers and small daughters: at (0.97, 490), t = 1, the co-moving velocity is
-   1.8e-4 |U| while the daughter still deforms at 15 % per unit time (docs/dynamics.md).
+   ~2e-4 |U| while the daughter still deforms at 15-17 % per unit time (docs/dynamics.md).
 
 Checks recorded at every step: area and volume relative errors against A = 4 pi + Delta,
 V = 4 pi / 3 (raw: no correction is ever applied), max |div_s u| at the grid nodes,
