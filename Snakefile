@@ -108,7 +108,8 @@ rule hard_cases:
 
 rule evolve_hard:
     """A time-dependent hard case from the prolate spheroid; its outcome (complete, capped
-    by the wall-time limit, or failed with the solver's diagnosis) goes to the JSON."""
+    by the wall-time limit, or failed with the solver's diagnosis) goes to the JSON.  The
+    run file (params.run) is not a declared output: a failed run leaves none."""
     output:
         "data/evolve/hard/{case}.json",
     params:
