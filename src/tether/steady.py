@@ -483,6 +483,23 @@ def newton_krylov_full(mesh, X, t_n, t_tau, delta, bond, max_iter=40):
     return Xs, tn, tt, evaluations[0], time.perf_counter() - t0
 
 
+def _rescue(mesh, X, t_n, t_tau, delta, bond, settings, krylov, failure, why, progress):
+    """Newton-Krylov on the full problem after ``failure``; records it in ``krylov``.
+
+    Returns (X, traction vector [t_n; t_tau]) or raises ConvergenceError naming both."""
+    try:
+        X, t_n_k, t_tau_k, nev, secs = newton_krylov_full(
+            mesh, X, t_n, t_tau, delta, bond, settings.krylov_iterations)
+    except ConvergenceError as kexc:
+        krylov["failure"] = str(kexc)[:200]
+        raise ConvergenceError(f"{failure}; rescue by {kexc}") from kexc
+    krylov.update(used=True, evaluations=nev, seconds=secs)
+    if progress:
+        progress(f"Bo {bond:g}: {why}; Newton-Krylov on the full problem converged ({nev} "
+                 f"residuals, {secs:.1f} s)")
+    return X, np.concatenate([t_n_k.ravel(), t_tau_k.ravel()])
+
+
 # ---------------------------------------------------------------------------- one state
 def solve_state(delta, bond, seed=None, settings=None, progress=None):
     """The stationary state at (delta, bond), starting from ``seed`` (a SteadyState).
@@ -536,18 +553,8 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
                 # the full problem by Newton-Krylov from this level's start, then go on
                 if krylov["used"] or krylov["failure"] or not settings.newton_krylov:
                     raise
-                try:
-                    X, t_n_k, t_tau_k, nev, secs = newton_krylov_full(
-                        mesh, *level_start, delta, bond, settings.krylov_iterations)
-                except ConvergenceError as kexc:
-                    krylov["failure"] = str(kexc)[:200]
-                    raise ConvergenceError(f"{exc}; rescue by {kexc}") from kexc
-                krylov.update(used=True, evaluations=nev, seconds=secs)
-                if progress:
-                    progress(f"Bo {bond:g}: frozen-traction Newton failed ({exc}); "
-                             f"Newton-Krylov on the full problem converged ({nev} residuals, "
-                             f"{secs:.1f} s)")
-                tvec = np.concatenate([t_n_k.ravel(), t_tau_k.ravel()])
+                X, tvec = _rescue(mesh, *level_start, delta, bond, settings, krylov, str(exc),
+                                  f"frozen-traction Newton failed ({exc})", progress)
                 acc = Anderson(settings.anderson)
                 last_change = 1.0
                 continue
@@ -597,17 +604,8 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
             # change stops decreasing at 1e-9-1e-8): solve the full problem by Newton-Krylov
             # from the current iterate, whose residual then certifies the state
             t_cur = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
-            try:
-                X, t_n_k, t_tau_k, nev, secs = newton_krylov_full(
-                    mesh, X, *t_cur, delta, bond, settings.krylov_iterations)
-            except ConvergenceError as kexc:
-                krylov["failure"] = str(kexc)[:200]
-                raise ConvergenceError(f"{message}; rescue by {kexc}") from kexc
-            krylov.update(used=True, evaluations=nev, seconds=secs)
-            if progress:
-                progress(f"Bo {bond:g}: outer iteration stalled; Newton-Krylov on the full "
-                         f"problem converged ({nev} residuals, {secs:.1f} s)")
-            tvec = np.concatenate([t_n_k.ravel(), t_tau_k.ravel()])
+            X, tvec = _rescue(mesh, X, *t_cur, delta, bond, settings, krylov, message,
+                              "outer iteration stalled", progress)
             _, _, rig, op, mer = rigid_traction_at_nodes(mesh, X)
             converged = True
         t_n, t_tau = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
