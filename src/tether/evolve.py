@@ -66,15 +66,14 @@ axis-crossing meridian, a step below ``dt_min`` or a grid above ``N_max`` stops 
 """
 import json
 import logging
-import os
 import time
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 import scipy.linalg
 
 from . import evolve_spectral as es
+from .atomic import atomic_output
 from .meridian import MeridianError
 from .single_layer import single_layer_matrix
 
@@ -642,13 +641,10 @@ def shape_from_file(path, N, settings):
 
 # ---------------------------------------------------------------------------- files
 def write_record(path, record, ev=None, final=True, extra=None):
-    """Write the run atomically (tmp + os.replace)."""
+    """Write the run atomically (:func:`tether.atomic.atomic_output`)."""
     import h5py
     from .version import code_version
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.tmp-{os.getpid()}")
     st = record.state
     attrs = dict(format=FORMAT, delta=record.delta, bo=record.bond, initial=record.initial,
                  t_end=record.t_end, complete=bool(record.complete and final),
@@ -676,31 +672,26 @@ def write_record(path, record, ev=None, final=True, extra=None):
             attrs[k] = v
     if extra:
         attrs.update(extra)
-    try:
-        with h5py.File(tmp, "w") as f:
-            for k, v in attrs.items():
-                f.attrs[k] = v
-            h = f.create_group("history")
-            for k, v in record.history.items():
-                h.create_dataset(k, data=np.asarray(v, dtype=float))
-            sg = f.create_group("snapshots")
-            sg.attrs["times"] = np.asarray(record.snapshot_times, dtype=float)
-            sg.attrs["next"] = record.next_snapshot
-            for i, snap in enumerate(record.snapshots):
-                g = sg.create_group(f"{i:04d}")
-                g.attrs["time"] = snap["time"]
-                g.attrs["z_offset"] = snap["z_offset"]
-                for k in ("s", "r", "z", "tension", "grid_r", "grid_z", "grid_gamma"):
-                    g.create_dataset(k, data=snap[k])
-            g = f.create_group("state")
-            for k in ("r", "z"):
-                g.create_dataset(k, data=getattr(st, k))
-            for k in ("t", "dt", "z_offset", "steps", "rejected", "stat_count"):
-                g.attrs[k] = getattr(st, k)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_output(path) as tmp, h5py.File(tmp, "w") as f:
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        h = f.create_group("history")
+        for k, v in record.history.items():
+            h.create_dataset(k, data=np.asarray(v, dtype=float))
+        sg = f.create_group("snapshots")
+        sg.attrs["times"] = np.asarray(record.snapshot_times, dtype=float)
+        sg.attrs["next"] = record.next_snapshot
+        for i, snap in enumerate(record.snapshots):
+            g = sg.create_group(f"{i:04d}")
+            g.attrs["time"] = snap["time"]
+            g.attrs["z_offset"] = snap["z_offset"]
+            for k in ("s", "r", "z", "tension", "grid_r", "grid_z", "grid_gamma"):
+                g.create_dataset(k, data=snap[k])
+        g = f.create_group("state")
+        for k in ("r", "z"):
+            g.create_dataset(k, data=getattr(st, k))
+        for k in ("t", "dt", "z_offset", "steps", "rejected", "stat_count"):
+            g.attrs[k] = getattr(st, k)
 
 
 def read_record(path):

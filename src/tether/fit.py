@@ -18,12 +18,12 @@ Usage: python -m tether.fit TABLE.csv OUT.json OUT.tex [--min-aspect A] [--boot 
 """
 import argparse
 import json
-import os
 from itertools import product
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from .atomic import atomic_output
 
 LENGTHS = ("tether_length", "tether_length_arc", "tether_length_sphere", "tether_length_2r")
 DAUGHTERS = ("daughter_radius", "daughter_radius_pole")
@@ -95,11 +95,8 @@ def run(table, min_aspect=5.0, n_boot=2000, seed=1):
 
 
 def _atomic_write(path, text):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    with atomic_output(path) as tmp:
+        tmp.write_text(text)
 
 
 def tex_macros(res):

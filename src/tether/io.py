@@ -20,14 +20,13 @@ Layout of a ``tether steady`` file:
 Files are written to ``<name>.tmp-<pid>`` and renamed: a reader never sees half a file.
 """
 import json
-import os
 from dataclasses import asdict
-from pathlib import Path
 
 import h5py
 import numpy as np
 
 from . import shape_equation as se
+from .atomic import atomic_output
 from .version import code_version
 
 FORMAT = "tether-steady-1"
@@ -48,9 +47,6 @@ def profile_arrays(state):
 
 def write_state(path, state, measurements, settings, path_record=None, extra=None):
     """Write a stationary state atomically to ``path``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.tmp-{os.getpid()}")
     info = state.info
     attrs = dict(
         delta=state.delta, bo=state.bond, velocity=state.velocity,
@@ -75,42 +71,37 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
         attrs.setdefault(k, v)
     if extra:
         attrs.update(extra)
-    try:
-        with h5py.File(tmp, "w") as f:
-            for k, v in attrs.items():
-                f.attrs[k] = v
-            for k, v in profile_arrays(state).items():
-                f.create_dataset(k, data=v)
-            g = f.create_group("solver")
-            g.attrs["n"] = state.n
-            g.create_dataset("breaks", data=state.breaks)
-            g.create_dataset("X", data=state.X)
-            g.create_dataset("t_n", data=state.t_n)
-            g.create_dataset("t_tau", data=state.t_tau)
-            g.attrs["settings"] = json.dumps(asdict(settings))
-            prev = info.get("previous")
-            if prev is not None:
-                # the state before this one on the continuation path, on this mesh: the
-                # secant predictor of a continuation seeded by this file
-                pg = g.create_group("previous")
-                pg.attrs["delta"] = prev.delta
-                pg.attrs["bo"] = prev.bond
-                pg.create_dataset("X", data=prev.X)
-                pg.create_dataset("t_n", data=prev.t_n)
-                pg.create_dataset("t_tau", data=prev.t_tau)
-            hist = info.get("history", [])
-            if hist:
-                h = g.create_group("history")
-                for col in hist[0]:
-                    h.create_dataset(col, data=np.array([row[col] for row in hist]))
-            if path_record:
-                pg = f.create_group("path")
-                for col in path_record[0]:
-                    pg.create_dataset(col, data=np.array([row[col] for row in path_record]))
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_output(path) as tmp, h5py.File(tmp, "w") as f:
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        for k, v in profile_arrays(state).items():
+            f.create_dataset(k, data=v)
+        g = f.create_group("solver")
+        g.attrs["n"] = state.n
+        g.create_dataset("breaks", data=state.breaks)
+        g.create_dataset("X", data=state.X)
+        g.create_dataset("t_n", data=state.t_n)
+        g.create_dataset("t_tau", data=state.t_tau)
+        g.attrs["settings"] = json.dumps(asdict(settings))
+        prev = info.get("previous")
+        if prev is not None:
+            # the state before this one on the continuation path, on this mesh: the
+            # secant predictor of a continuation seeded by this file
+            pg = g.create_group("previous")
+            pg.attrs["delta"] = prev.delta
+            pg.attrs["bo"] = prev.bond
+            pg.create_dataset("X", data=prev.X)
+            pg.create_dataset("t_n", data=prev.t_n)
+            pg.create_dataset("t_tau", data=prev.t_tau)
+        hist = info.get("history", [])
+        if hist:
+            h = g.create_group("history")
+            for col in hist[0]:
+                h.create_dataset(col, data=np.array([row[col] for row in hist]))
+        if path_record:
+            pg = f.create_group("path")
+            for col in path_record[0]:
+                pg.create_dataset(col, data=np.array([row[col] for row in path_record]))
 
 
 def read_state(path):

@@ -5,13 +5,12 @@ Columns: every scalar root attribute of the files (delta, bo, velocity, tether_r
 the alternative measurements, residuals, timings, version) plus ``file``.  Rows are
 sorted by (delta, bo).  Written atomically.
 """
-import os
 import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from .atomic import atomic_output
 from .io import read_attrs
 
 
@@ -29,11 +28,8 @@ def build_table(paths):
 
 
 def write_csv(df, out):
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f"{out.name}.tmp-{os.getpid()}")
-    df.to_csv(tmp, index=False)
-    os.replace(tmp, out)
+    with atomic_output(out) as tmp:
+        df.to_csv(tmp, index=False)
 
 
 def main(argv=None):
