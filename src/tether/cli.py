@@ -53,6 +53,14 @@ def _int_at_least(name, low):
     return parse
 
 
+def add_case_arguments(p):
+    """--delta and --bo, shared by the subcommands that simulate one vesicle."""
+    p.add_argument("--delta", type=_number("--delta", 0.0, strict=True), required=True,
+                   help="excess area Delta > 0 (A = 4 pi + Delta)")
+    p.add_argument("--bo", type=_number("--bo", 0.0), required=True,
+                   help="Bond number Bo >= 0")
+
+
 THREADS_HELP = ("numba and BLAS threads (default: all cores; BLAS variables already set in "
                 "the environment win)")
 BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
@@ -201,10 +209,7 @@ def build_parser():
                        "excess area Delta settling at Bond number Bo (BRIEF.md units), "
                        "reached by continuation in Bo (and Delta) from --seed or from the "
                        "Bo = 0 Helfrich shape.")
-    p.add_argument("--delta", type=_number("--delta", 0.0, strict=True), required=True,
-                   help="excess area Delta > 0 (A = 4 pi + Delta)")
-    p.add_argument("--bo", type=_number("--bo", 0.0), required=True,
-                   help="Bond number Bo >= 0")
+    add_case_arguments(p)
     p.add_argument("--out", required=True, help="output HDF5 file (written atomically)")
     p.add_argument("--seed", help="HDF5 state to continue from (a neighbouring state)")
     p.add_argument("--bo-step", type=_number("--bo-step", 0.0, strict=True), default=20.0,

@@ -34,7 +34,7 @@ from pathlib import Path
 
 
 # the argument validators are shared with the other subcommands
-from .cli import THREADS_HELP, _int_at_least, _number  # noqa: E402
+from .cli import THREADS_HELP, _int_at_least, _number, add_case_arguments  # noqa: E402
 
 
 def _times(text):
@@ -54,10 +54,7 @@ def add_evolve_parser(subparsers):
         description="Settling of an axisymmetric vesicle of excess area Delta at Bond number "
         "Bo from a prolate spheroid or a stored shape, by a semi-implicit (Rosenbrock W) "
         "boundary-integral time stepper; time in eta R0^3/kappa.")
-    p.add_argument("--delta", type=_number("--delta", 0.0, strict=True), required=True,
-                   help="excess area Delta > 0 (A = 4 pi + Delta)")
-    p.add_argument("--bo", type=_number("--bo", 0.0), required=True,
-                   help="Bond number Bo >= 0")
+    add_case_arguments(p)
     p.add_argument("--initial", default="prolate",
                    help="'prolate' (spheroid with the vesicle's A and V) or an HDF5 file "
                    "written by tether steady or tether evolve (its final state)")
