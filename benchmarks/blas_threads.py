@@ -14,7 +14,8 @@ import os
 import subprocess
 import sys
 import time
-from pathlib import Path
+
+from tether.atomic import atomic_output
 
 TIMER = r"""
 import time, numpy as np
@@ -66,11 +67,9 @@ def main(argv=None):
             if busy is not None:
                 busy.kill()
                 busy.wait()
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(f"{args.out}.tmp")
-    tmp.write_text("n,blas_threads,competitor_threads,median_seconds\n"
-                   + "".join(f"{n},{k},{c},{t:.6g}\n" for n, k, c, t in rows))
-    os.replace(tmp, args.out)
+    with atomic_output(args.out) as tmp:
+        tmp.write_text("n,blas_threads,competitor_threads,median_seconds\n"
+                       + "".join(f"{n},{k},{c},{t:.6g}\n" for n, k, c, t in rows))
     return 0
 
 

@@ -17,6 +17,8 @@ import sys
 import time
 from pathlib import Path
 
+from tether.atomic import atomic_output
+
 OUTCOMES = {0: "complete", 4: "capped", 3: "failed"}
 
 
@@ -57,9 +59,8 @@ def main(argv=None):
     status = dict(delta=args.delta, bo=args.bo, t_end=args.t_end, outcome=outcome,
                   exit_code=proc.returncode, reason=reason, seconds=seconds,
                   file=str(out) if out.exists() else "", command=" ".join(cmd))
-    tmp = Path(f"{args.status}.tmp")
-    tmp.write_text(json.dumps(status, indent=1) + "\n")
-    os.replace(tmp, args.status)
+    with atomic_output(args.status) as tmp:
+        tmp.write_text(json.dumps(status, indent=1) + "\n")
     return 0
 
 

@@ -34,6 +34,7 @@ from tether import code_version  # noqa: E402
 from tether import evolve_spectral as es  # noqa: E402
 from tether import shape_equation as se  # noqa: E402
 from tether import steady  # noqa: E402
+from tether.atomic import atomic_output  # noqa: E402
 from tether.collocation import Layout, Mesh, integration_matrix  # noqa: E402
 from tether.evolve import (EvolveSettings, Evolver, Frame, measurements, read_record,  # noqa: E402
                            shape_from_file)
@@ -262,10 +263,8 @@ def main(argv=None):
                                             "tether_radius")})
         log(f"  over {dt:.3g}: " + ", ".join(f"d{k}/dt = {v:+.3g}"
                                             for k, v in res["continued"]["rates"].items()))
-    tmp = f"{args.out}.tmp"
-    with open(tmp, "w") as f:
+    with atomic_output(args.out) as tmp, open(tmp, "w") as f:
         json.dump(res, f, indent=1)
-    os.replace(tmp, args.out)
     return 0
 
 
