@@ -81,6 +81,7 @@ rule benchmarks:
         "figures/steady_work_precision.pdf",
         "figures/evolve_work_precision.pdf",
         "data/benchmarks/fig1_diagnosis.json",
+        "data/benchmarks/slow_manifold_step.json",
         "data/benchmarks/blas_threads.csv",
         "paper/benchmarks.md",
         "figures/continuation_reach.pdf",
@@ -215,11 +216,13 @@ rule paper_benchmarks:
 
 
 rule blas_threads:
-    """Dense solves with 1 or 2 BLAS threads beside a busy process (why every job uses 1)."""
+    """Dense solves with 1 or 2 BLAS threads beside a busy process (why every job uses 1).
+    It takes both cores, so that no other job of the DAG runs beside its timings."""
     output:
         "data/benchmarks/blas_threads.csv",
     log:
         "logs/blas_threads.log",
+    threads: workflow.cores
     conda:
         ENV
     shell:
@@ -463,6 +466,25 @@ rule fig1_diagnosis:
         "--continued {input.continued} --out {output} 2> {log}"
 
 
+rule slow_manifold_step:
+    """What sets the time step on the slow drift of the Fig. 1 run: the error estimate
+    against h, the true local error, a loosened tolerance, the kernel derivative in W."""
+    input:
+        "data/evolve/fig1_continued.h5",
+    output:
+        "data/benchmarks/slow_manifold_step.json",
+    log:
+        "logs/slow_manifold_step.log",
+    benchmark:
+        f"{RUNTIME}/slow_manifold_step.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/slow_manifold_step.py --evolve {input} --kernel-derivative "
+        "--out {output} 2> {log}"
+
+
 rule fig1_dynamics:
     input:
         evolve="data/evolve/fig1.h5",
@@ -525,9 +547,11 @@ rule fig_bie_work_precision:
     output:
         pdf="figures/bie_work_precision.pdf",
         png="figures/bie_work_precision.png",
+        md="data/benchmarks/bie_summary.md",
     log:
         "logs/fig_bie_work_precision.log",
     conda:
         ENV
     shell:
-        "python figures/bie_work_precision.py {input} {output.pdf} {output.png} > {log} 2>&1"
+        "(python figures/bie_work_precision.py {input} {output.pdf} {output.png} && "
+        "python benchmarks/summarize_bie.py {input} {output.md}) > {log} 2>&1"

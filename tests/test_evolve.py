@@ -122,6 +122,24 @@ def test_temporal_order_of_ros2_is_two():
 
 # ---------------------------------------------------------------------------- long checks
 @pytest.mark.slow
+def test_filter_order_changes_no_physics_away_from_fig1():
+    # the Fig. 1 rule uses the wider filter of order 16 (docs/dynamics.md); at another
+    # (Delta, Bo) it must give the same dynamics as the default order 36, to the temporal
+    # error of the tolerance
+    runs = {}
+    for order in (16, 36):
+        s = EvolveSettings(N=96, tol=1e-6, filter_order=order)
+        rec, ev = evolve(1.2, 200.0, "prolate", t_end=0.03, settings=s, snapshot_times=[])
+        runs[order] = (rec, ev)
+    U = {k: v[1].last_diag["velocity"] for k, v in runs.items()}
+    L = {k: v[1].last_diag["length"] for k, v in runs.items()}
+    assert abs(U[16] / U[36] - 1.0) < 1e-6, U
+    assert abs(L[16] / L[36] - 1.0) < 1e-6, L
+    for rec, _ in runs.values():
+        assert rec.area_drift < 1e-6 and rec.volume_drift < 1e-6
+
+
+@pytest.mark.slow
 def test_bo0_relaxation_reaches_the_helfrich_state():
     from tether.membrane import bending_energy
     from tether.steady import solve_state

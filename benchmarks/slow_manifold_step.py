@@ -1,0 +1,234 @@
+"""What limits the time step on the slow manifold of the Fig. 1 run (docs/dynamics.md).
+
+Usage: python benchmarks/slow_manifold_step.py --evolve data/evolve/fig1_continued.h5
+           --out data/benchmarks/slow_manifold_step.json [--kernel-derivative]
+
+From the final state of --evolve (Delta = 0.97, Bo = 490, t = 2: the slow drift toward the
+stationary state, where the run takes steps of ~1.5e-3 for 5 minutes per time unit):
+
+1. The ROS2 error estimate max_j |e . n| of one trial step (tether.evolve) against the step
+   size h, and the node where it peaks (r, z, the larger principal curvature there).
+2. The true local error: one step of h against 2, 4 and 8 fixed substeps (no remeshing),
+   max normal difference to the 8-substep result.  Its order in h says whether the
+   estimate sees genuine dynamics (order 3) or a stiff mode (order 0).
+3. A run with the tolerance loosened 1000-fold (5e-3): the step sizes it takes and the
+   relative shape-change rate, which grows when the step leaves the scheme's stability
+   region; the run's stop message if it stops (N_max = 704, at most 40 steps).
+4. With --kernel-derivative: the same error estimates with the single layer's geometric
+   derivative K = d(S_g Df)/d(r, z) at fixed Df (one-sided differences, 2N assemblies)
+   added to the W-method's Jacobian, whose frozen-kernel approximation neglects it; a check
+   of some of its columns (the rear pole, the junction) against central differences; and
+   how many of 5 steps with it the spectral-tail guard rejects.
+
+Every number goes to OUT.json; a line per item to stderr.  One core, ~3 minutes (item 4
+adds ~1 minute at N = 352).
+"""
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import argparse  # noqa: E402
+import copy  # noqa: E402
+import dataclasses  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from tether import code_version  # noqa: E402
+from tether import evolve as ev_mod  # noqa: E402
+from tether import evolve_spectral as es  # noqa: E402
+from tether.atomic import atomic_output  # noqa: E402
+from tether.single_layer import single_layer_matrix  # noqa: E402
+
+STEPS = (7.5e-4, 1.5e-3, 3e-3, 6e-3, 1e-2, 3e-2, 1e-1)
+
+
+def log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def trial_error(fr, X0, h, bond, jacobian=None):
+    """Normal error estimate of one ROS2 trial step of size h from frame ``fr``."""
+    B = fr.B
+    N = B.N
+    saved = None
+    if jacobian is not None:
+        saved = fr.jacobian()
+        fr._Z, fr._DZ = jacobian
+        fr._lu = {}
+    c = ev_mod.ROS_G * h
+    k1 = fr.stage_solve(c, fr.u)
+    X1 = X0 + h * k1
+    fr1 = ev_mod.Frame(B, X1[:N], X1[N:], bond, 0.0)
+    k2 = fr.stage_solve(c, fr1.u - 2.0 * k1)
+    if saved is not None:
+        fr._Z, fr._DZ = saved
+        fr._lu = {}
+    e = 0.5 * h * (k1 + k2)
+    en = np.abs(e[:N] * fr.terms0["n_r"] + e[N:] * fr.terms0["n_z"])
+    i = int(np.argmax(en))
+    kappa = max(abs(fr.terms0["c_m"][i]), abs(fr.terms0["c_phi"][i]))
+    return dict(h=h, max_normal_error=float(en[i]), node=i, r=float(fr.r[i]),
+                z=float(fr.z[i]), kappa_max=float(kappa))
+
+
+def substep_errors(rec, h, counts=(1, 2, 4, 8)):
+    """One step of h against substeps (fixed steps, no remeshing): max normal difference."""
+    st0 = rec.state
+    B = es.basis(st0.N, rec.settings.q, rec.settings.n)
+    fr = ev_mod.Frame(B, st0.r, st0.z, rec.bond, 0.0)
+    ends = []
+    for m in counts:
+        s = dataclasses.replace(rec.settings, fixed_dt=h / m, remesh=False, adapt_N=False)
+        evo = ev_mod.Evolver(rec.delta, rec.bond, copy.deepcopy(st0), s)
+        for _ in range(m):
+            evo.step()
+        ends.append((evo.state.r.copy(), evo.state.z + evo.state.z_offset))
+    ref = ends[-1]
+    out = []
+    for m, (r, z) in zip(counts[:-1], ends[:-1]):
+        dn = np.abs((r - ref[0]) * fr.terms0["n_r"] + (z - ref[1]) * fr.terms0["n_z"])
+        out.append(dict(h=h, substeps=m, reference_substeps=counts[-1],
+                        max_normal_difference=float(dn.max()), node=int(np.argmax(dn))))
+    return out
+
+
+def loose_run(rec, tol, steps=40, n_max=704):
+    s = dataclasses.replace(rec.settings, tol=tol, N_max=n_max)
+    evo = ev_mod.Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s)
+    rows, message = [], None
+    try:
+        for _ in range(steps):
+            h = evo.step()
+            d = evo.last_diag
+            rows.append(dict(h=h, shape_rate=d["shape_rate"], N=evo.state.N,
+                             velocity=d["velocity"]))
+    except ev_mod.EvolveError as exc:
+        message = str(exc)
+    return dict(tol=tol, steps=rows, stopped=message, guard_rejections=evo.guard_rejections)
+
+
+def kernel_derivative(B, r, z, Df, eps=1e-7):
+    """K = d(S_g(r, z) Df)/d(r, z) at fixed grid traction Df, one-sided differences."""
+    N = B.N
+    X0 = np.concatenate([r, z])
+
+    def velocity(X):
+        mer = es.meridian(B, X[:N], X[N:])
+        return es.grid_single_layer(B, single_layer_matrix(mer)) @ Df
+
+    u0 = velocity(X0)
+    K = np.empty((2 * N, 2 * N))
+    for j in range(2 * N):
+        X = X0.copy()
+        X[j] += eps
+        K[:, j] = (velocity(X) - u0) / eps
+    return K
+
+
+def kernel_derivative_check(B, r, z, Df, columns, K):
+    """Relative difference of K's columns (one-sided, eps 1e-7) to central differences
+    with eps 1e-6: is the difference derivative accurate (smooth quadrature)?"""
+    N = B.N
+    X0 = np.concatenate([r, z])
+
+    def velocity(X):
+        mer = es.meridian(B, X[:N], X[N:])
+        return es.grid_single_layer(B, single_layer_matrix(mer)) @ Df
+
+    rows = []
+    for j in columns:
+        Xp, Xm = X0.copy(), X0.copy()
+        Xp[j] += 1e-6
+        Xm[j] -= 1e-6
+        central = (velocity(Xp) - velocity(Xm)) / 2e-6
+        rows.append(dict(column=int(j), node=int(j % N), coordinate="r" if j < N else "z",
+                         relative_difference=float(np.abs(K[:, j] - central).max()
+                                                   / np.abs(central).max())))
+    return rows
+
+
+def with_kernel_derivative(rec, fr, X0):
+    t0 = time.perf_counter()
+    K = kernel_derivative(fr.B, fr.r, fr.z, fr.Df)
+    seconds = time.perf_counter() - t0
+    N = fr.B.N
+    check = kernel_derivative_check(fr.B, fr.r, fr.z, fr.Df,
+                                    (N - 1, N - 4, N - 37, 2 * N - 1, 2 * N - 37), K)
+    Z, DZ = fr.jacobian()
+    W = (Z + K, DZ + fr.Div @ K)
+    errors = [trial_error(fr, X0, h, rec.bond, jacobian=W) for h in STEPS]
+    # five steps with K in the Jacobian (fixed N, so K stays conformable)
+    s = dataclasses.replace(rec.settings, adapt_N=False)
+    evo = ev_mod.Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s)
+    orig = ev_mod.Frame.jacobian
+
+    def jacobian(self):
+        if not hasattr(self, "_J"):
+            orig(self)
+            self._Z = self._Z + K
+            self._DZ = self._DZ + self.Div @ K
+        return self._Z, self._DZ
+
+    ev_mod.Frame.jacobian = jacobian
+    try:
+        hs = [evo.step() for _ in range(5)]
+    finally:
+        ev_mod.Frame.jacobian = orig
+    return dict(seconds=seconds, difference_check=check, norm2_K=float(np.linalg.norm(K, 2)),
+                norm2_frozen=float(np.linalg.norm(Z, 2)), errors=errors,
+                five_steps=dict(h=hs, guard_rejections=evo.guard_rejections,
+                                rejected=evo.state.rejected - rec.state.rejected))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--evolve", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--kernel-derivative", action="store_true")
+    a = p.parse_args(argv)
+    t_start = time.perf_counter()
+    rec = ev_mod.read_record(a.evolve)
+    st = rec.state
+    B = es.basis(st.N, rec.settings.q, rec.settings.n)
+    fr = ev_mod.Frame(B, st.r, st.z, rec.bond, 0.0)
+    X0 = np.concatenate([st.r, st.z])
+    out = dict(source=a.evolve, time=st.t, N=st.N, step_in_run=st.dt,
+               tol_in_run=rec.settings.tol, version=code_version())
+    out["error_estimate"] = [trial_error(fr, X0, h, rec.bond) for h in STEPS]
+    for row in out["error_estimate"]:
+        log(f"[1] h {row['h']:.1e}: estimate {row['max_normal_error']:.2e} at node "
+            f"{row['node']} (r {row['r']:.4f}, z {row['z']:.3f}, kappa {row['kappa_max']:.1f})")
+    out["local_error"] = substep_errors(rec, 1.5e-3) + substep_errors(rec, 3e-3)
+    for row in out["local_error"]:
+        log(f"[2] h {row['h']:.1e}, {row['substeps']} substep(s): "
+            f"{row['max_normal_difference']:.2e} from {row['reference_substeps']}")
+    one = {row["h"]: row["max_normal_difference"] for row in out["local_error"]
+           if row["substeps"] == 1}
+    out["local_error_order"] = float(np.log2(one[3e-3] / one[1.5e-3]))
+    log(f"[2] observed order of the one-step difference: {out['local_error_order']:.2f}")
+    out["loose_tolerance"] = loose_run(rec, 1000.0 * rec.settings.tol)
+    lt = out["loose_tolerance"]
+    log(f"[3] tol {lt['tol']:g}: {len(lt['steps'])} steps, h max "
+        f"{max([r['h'] for r in lt['steps']] or [0]):.2e}, shape rate max "
+        f"{max([r['shape_rate'] for r in lt['steps']] or [0]):.2e}; stopped: {lt['stopped']}")
+    if a.kernel_derivative:
+        out["kernel_derivative"] = with_kernel_derivative(rec, fr, X0)
+        kd = out["kernel_derivative"]
+        for row in kd["errors"]:
+            log(f"[4] h {row['h']:.1e}: estimate with K {row['max_normal_error']:.2e} at node "
+                f"{row['node']}")
+        log(f"[4] K against central differences: max relative difference "
+            f"{max(r['relative_difference'] for r in kd['difference_check']):.1e}")
+        log(f"[4] five steps with K: {kd['five_steps']['guard_rejections']} guard rejections")
+    out["wall_seconds"] = time.perf_counter() - t_start
+    with atomic_output(a.out) as tmp, open(tmp, "w") as f:
+        json.dump(out, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
