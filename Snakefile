@@ -73,6 +73,8 @@ rule all:
 REACH = config["benchmarks"].get("reach", {"deltas": [], "bo_max": 1000, "wall_limit": 900})
 EVOLVE_HARD = config["benchmarks"].get("evolve_hard", {"cases": []})
 EVOLVE_HARD_CASES = {f"d{fmt(c['delta'])}_bo{fmt(c['bo'])}": c for c in EVOLVE_HARD["cases"]}
+LONG_TIME = config["benchmarks"].get("long_time")
+LONG_TIME_CASE = f"d{fmt(LONG_TIME['delta'])}_bo{fmt(LONG_TIME['bo'])}" if LONG_TIME else None
 
 
 rule benchmarks:
@@ -82,6 +84,8 @@ rule benchmarks:
         "figures/evolve_work_precision.pdf",
         "data/benchmarks/fig1_diagnosis.json",
         "data/benchmarks/slow_manifold_step.json",
+        ["data/benchmarks/long_time_comparison.json", "figures/long_time.pdf"]
+        if LONG_TIME else [],
         "data/benchmarks/blas_threads.csv",
         "paper/benchmarks.md",
         "figures/continuation_reach.pdf",
@@ -204,6 +208,7 @@ rule paper_benchmarks:
         evolve_wp="data/benchmarks/evolve_work_precision.csv",
         hard="data/tables/hard_cases.md",
         diagnosis="data/benchmarks/fig1_diagnosis.json",
+        long_time=["data/benchmarks/long_time_comparison.md"] if LONG_TIME else [],
     output:
         "paper/benchmarks.md",
     log:
@@ -212,7 +217,7 @@ rule paper_benchmarks:
         ENV
     shell:
         "python paper/build_benchmarks.py {output} {input.bie} {input.steady_wp} "
-        "{input.evolve_wp} {input.hard} {input.diagnosis} 2> {log}"
+        "{input.evolve_wp} {input.hard} {input.diagnosis} {input.long_time} 2> {log}"
 
 
 rule blas_threads:
@@ -484,6 +489,66 @@ rule slow_manifold_step:
         "python benchmarks/slow_manifold_step.py --evolve {input} --kernel-derivative "
         "--out {output} 2> {log}"
 
+
+rule evolve_long_time:
+    """From the prolate spheroid until stationary (no --t-end), for the comparison with the
+    stationary solver.  Exit code 4 (the wall-time cap) still leaves a resumable file with
+    complete = False, which the comparison reports as not stationary."""
+    output:
+        f"data/evolve/long_time/{LONG_TIME_CASE}.h5",
+    params:
+        case=LONG_TIME,
+    log:
+        f"logs/evolve_long_time/{LONG_TIME_CASE}.log",
+    benchmark:
+        f"{RUNTIME}/evolve_long_time/{LONG_TIME_CASE}.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "tether evolve --delta {params.case[delta]} --bo {params.case[bo]} --initial prolate "
+        "--tol {params.case[tol]} --filter-order {params.case[filter_order]} "
+        "--max-grid {params.case[max_grid]} --max-wall {params.case[max_wall]} "
+        "--checkpoint-seconds 300 --resume --threads {threads} --out {output} 2> {log} "
+        "|| test $? -eq 4"
+
+
+rule long_time_comparison:
+    """The long-time limit against `tether steady` at the same (Delta, Bo): U, r, L, R2."""
+    input:
+        evolve=f"data/evolve/long_time/{LONG_TIME_CASE}.h5",
+        steady=(f"data/states/d{fmt(LONG_TIME['delta'])}/bo{fmt(LONG_TIME['bo'])}.h5"
+                if LONG_TIME else []),
+    output:
+        json="data/benchmarks/long_time_comparison.json",
+        md="data/benchmarks/long_time_comparison.md",
+    log:
+        "logs/long_time_comparison.log",
+    conda:
+        ENV
+    shell:
+        "python benchmarks/long_time_comparison.py --evolve {input.evolve} "
+        "--steady {input.steady} --out {output.json} --md {output.md} 2> {log}"
+
+
+
+rule fig_long_time:
+    """The run of `evolve_long_time`: shapes, |U / U_steady - 1|, tether radius, shape rate."""
+    input:
+        evolve=f"data/evolve/long_time/{LONG_TIME_CASE}.h5",
+        steady=(f"data/states/d{fmt(LONG_TIME['delta'])}/bo{fmt(LONG_TIME['bo'])}.h5"
+                if LONG_TIME else []),
+    output:
+        pdf="figures/long_time.pdf",
+        png="figures/long_time.png",
+    log:
+        "logs/fig_long_time.log",
+    conda:
+        ENV
+    shell:
+        "python figures/fig1_dynamics.py {output.pdf} {output.png} {input.evolve} "
+        "{input.steady} --times 0,0.032,0.128,0.512,2.048,8.192,32.768 --relative-velocity "
+        "2> {log}"
 
 rule fig1_dynamics:
     input:

@@ -78,3 +78,10 @@ benchmarks:
     cases:
       - {delta: 0.97, bo: 1000, t_end: 0.5}   # highest Bo of the paper's range
       - {delta: 1.5, bo: 490, t_end: 1.0}     # largest excess area
+  long_time:           # from the prolate spheroid to stationarity, compared with tether steady
+    delta: 0.97        # Bo = 300: a tether (r = 0.035, L = 2.4) that settles in ~100 time
+    bo: 300            # units, against 300+ for the thinner Fig. 1 tether (docs/dynamics.md)
+    tol: 5.0e-6
+    filter_order: 16
+    max_grid: 1408
+    max_wall: 14400    # [s]; a run stopped by this cap is written resumable (complete = False)

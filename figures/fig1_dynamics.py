@@ -2,13 +2,18 @@
 eta R0^3/kappa), with the stationary state of the same (Delta, Bo) for comparison.
 
 Usage: python figures/fig1_dynamics.py OUT.pdf OUT.png EVOLVE.h5 STEADY.h5
+           [--times T1,T2,...] [--relative-velocity]
 Top: shapes to scale, side by side (front pole at the bottom); the last one in red is the
 stationary solution of `tether steady`.  Bottom: settling velocity U(t), minimum radius and
 (files that record it) the relative shape-change rate max |(u - U e_z).n| kappa_max against
 time, with the stationary values and the stationarity threshold as dashed lines.
+
+--times shows only the snapshots nearest to these times (and the last one); with
+--relative-velocity the first panel is |U(t) / U_steady - 1| on a log scale, for a run that
+reaches the stationary state (the long-time comparison of the benchmarks target).
 """
+import argparse
 import json
-import sys
 
 import h5py
 import numpy as np
@@ -16,11 +21,16 @@ import numpy as np
 from _common import draw_shape, plt, read_profile, save
 
 
-def main(pdf, png, evolve, steady):
+def main(pdf, png, evolve, steady, times=None, relative_velocity=False):
     with h5py.File(evolve, "r") as f:
         a = dict(f.attrs)
         snaps = [(float(g.attrs["time"]), g["r"][()], g["z"][()])
                  for _, g in sorted(f["snapshots"].items())]
+        if times:
+            all_t = np.array([t for t, _, _ in snaps])
+            keep = sorted({int(np.argmin(np.abs(all_t - t))) for t in times}
+                          | {len(snaps) - 1})
+            snaps = [snaps[i] for i in keep]
         hist = {k: f["history"][k][()] for k in ("time", "velocity", "min_radius",
                                                  "shape_rate") if k in f["history"]}
         settings = json.loads(a["settings"])
@@ -44,10 +54,15 @@ def main(pdf, png, evolve, steady):
     rate = "shape_rate" in hist and np.any(np.isfinite(hist["shape_rate"]))
     width = 0.235 if rate else 0.38
     ax1 = fig.add_axes([0.07, 0.07, width, 0.22])
-    ax1.plot(hist["time"], hist["velocity"], "k", lw=1)
-    ax1.axhline(sa["velocity"], color="C3", ls="--", lw=0.8)
+    if relative_velocity:
+        ax1.semilogy(hist["time"], np.abs(hist["velocity"] / sa["velocity"] - 1.0), "k", lw=1)
+        ax1.axhline(1e-4, color="C3", ls="--", lw=0.8)      # the issue's target
+        ax1.set_ylabel("|U / U_steady - 1|")
+    else:
+        ax1.plot(hist["time"], hist["velocity"], "k", lw=1)
+        ax1.axhline(sa["velocity"], color="C3", ls="--", lw=0.8)
+        ax1.set_ylabel("U")
     ax1.set_xlabel("t")
-    ax1.set_ylabel("U")
     gap = 0.095 if rate else 0.13
     ax2 = fig.add_axes([0.07 + width + gap, 0.07, width, 0.22])
     ax2.semilogy(hist["time"], hist["min_radius"], "k", lw=1)
@@ -65,4 +80,12 @@ def main(pdf, png, evolve, steady):
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("pdf")
+    p.add_argument("png")
+    p.add_argument("evolve")
+    p.add_argument("steady")
+    p.add_argument("--times", type=lambda v: [float(x) for x in v.split(",")])
+    p.add_argument("--relative-velocity", action="store_true")
+    args = p.parse_args()
+    main(args.pdf, args.png, args.evolve, args.steady, args.times, args.relative_velocity)

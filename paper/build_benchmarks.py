@@ -2,18 +2,22 @@
 
 The companion of paper/reproduction.md for the `benchmarks` target: the three
 work-precision studies (boundary integrals, stationary solver, time stepper) summarised
-from their CSVs, the hard-case table included verbatim, and the Fig. 1 diagnosis.  Every
+from their CSVs, the hard-case table included verbatim, the Fig. 1 diagnosis, and (if
+given) the long-time comparison of benchmarks/long_time_comparison.py verbatim.  Every
 number is read from a file; nothing is typed by hand.  Usage:
 
-    python paper/build_benchmarks.py OUT.md BIE.csv STEADY_WP.csv EVOLVE_WP.csv HARD.md DIAGNOSIS.json
+    python paper/build_benchmarks.py OUT.md BIE.csv STEADY_WP.csv EVOLVE_WP.csv HARD.md
+        DIAGNOSIS.json [LONG_TIME.md]
 """
 import json
 import sys
 
 import pandas as pd
 
+from tether.atomic import atomic_output
 
-def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis):
+
+def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis, long_time_md=None):
     b = pd.read_csv(bie, comment="#")
     s = pd.read_csv(steady_wp, comment="#")
     e = pd.read_csv(evolve_wp, comment="#")
@@ -56,10 +60,15 @@ def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis):
               "state; the stationary state, on the time stepper's grid, is a fixed point of its "
               "equations (co-moving velocity "
               + ", ".join(f"{x['comoving']:.0e} at N = {x['N']}" for x in
-                          d["steady_on_evolve_grid"]) + ").", "",
-              "## Hard cases", ""]
+                          d["steady_on_evolve_grid"]) + ").", ""]
+    if long_time_md:
+        lines += ["## Long-time limit against the stationary solver", ""]
+        lines += open(long_time_md).read().splitlines()
+        lines += [""]
+    lines += ["## Hard cases", ""]
     lines += open(hard_md).read().splitlines()
-    open(out, "w").write("\n".join(lines) + "\n")
+    with atomic_output(out) as tmp, open(tmp, "w") as f:
+        f.write("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

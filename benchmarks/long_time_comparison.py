@@ -1,0 +1,127 @@
+"""The long-time limit of a time-dependent run against the stationary solver (issue 4).
+
+Usage: python benchmarks/long_time_comparison.py --evolve RUN.h5 --steady STATE.h5
+           --out OUT.json [--md OUT.md]
+
+RUN.h5 is a `tether evolve` run from the prolate spheroid to stationarity; STATE.h5 is the
+`tether steady` state at the same (Delta, Bo).  Both files carry the measurements of
+tether.measure under the same attribute names.  Compared, as relative differences, against
+the issue's targets:
+
+    velocity U            1e-4
+    tether_radius r       1e-3
+    tether_length L       1e-3
+    daughter_radius R2    1e-3
+
+Also recorded: whether the run ended stationary (both criteria of tether.evolve), its
+final time, steps, conservation errors (area, volume, max div_s u at the grid nodes) and
+wall time.  The speed-up is the run's wall time over the stationary solver's time for
+the same state, its `continuation_seconds`: the whole continuation from its seed (Bo = 0 for
+the first state of a chain), as measured by `tether steady`.
+
+To separate the two discretisations from the dynamics, the stationary state is also put on
+the time stepper's grid at the run's final N and at twice that N (equidistributed, with
+the time stepper's own tension solve): its U and co-moving velocity there.
+"""
+import argparse
+import json
+import sys
+
+from tether import code_version
+from tether import evolve_spectral as es
+from tether.atomic import atomic_output
+from tether.evolve import EvolveSettings, Frame, initial_state
+from tether.io import read_attrs
+
+TARGETS = {"velocity": 1e-4, "tether_radius": 1e-3, "tether_length": 1e-3,
+           "daughter_radius": 1e-3}
+
+
+def steady_on_evolve_grid(steady_path, delta, bond, N):
+    """U and co-moving velocity of the stationary shape on an evolve grid of N nodes."""
+    s = EvolveSettings(N=N)
+    st = initial_state(delta, steady_path, s)
+    d = Frame(es.basis(N, s.q, s.n), st.r, st.z, bond, 0.0).diagnostics()
+    return dict(N=N, velocity=d["velocity"],
+                comoving=d["rigid_residual"] / abs(d["velocity"]))
+
+
+def compare(evolve_path, steady_path):
+    ev = read_attrs(evolve_path)
+    st = read_attrs(steady_path)
+    for key in ("delta", "bo"):
+        if abs(float(ev[key]) - float(st[key])) > 1e-12 * max(1.0, abs(float(st[key]))):
+            raise ValueError(f"{key} differs: {ev[key]} in {evolve_path}, {st[key]} in "
+                             f"{steady_path}; compare runs at the same (Delta, Bo)")
+    rows = []
+    for name, target in TARGETS.items():
+        a, b = float(ev[name]), float(st[name])
+        rel = abs(a / b - 1.0)
+        rows.append(dict(quantity=name, evolve=a, steady=b, relative_difference=rel,
+                         target=target, met=bool(rel <= target)))
+    steady_seconds = float(st["continuation_seconds"])
+    N = int(ev["n_grid"])
+    on_grid = [steady_on_evolve_grid(steady_path, float(st["delta"]), float(st["bo"]), n)
+               for n in (N, 2 * N)]
+    for g in on_grid:
+        g["velocity_relative_difference"] = abs(g["velocity"] / float(st["velocity"]) - 1.0)
+    return dict(
+        delta=float(ev["delta"]), bo=float(ev["bo"]), evolve_file=evolve_path,
+        steady_file=steady_path, rows=rows, all_met=all(r["met"] for r in rows),
+        stationary=bool(ev["stationary"]), final_time=float(ev["final_time"]),
+        steps=int(ev["steps"]), area_drift=float(ev["area_drift"]),
+        volume_drift=float(ev["volume_drift"]),
+        max_surface_divergence=float(ev["max_surface_divergence"]),
+        evolve_wall_seconds=float(ev["wall_seconds"]), steady_seconds=steady_seconds,
+        steady_seed=str(st.get("seed", "")) or "Bo = 0",
+        steady_on_evolve_grid=on_grid,
+        speed_up=float(ev["wall_seconds"]) / steady_seconds,
+        evolve_version=str(ev["version"]), steady_version=str(st["version"]),
+        version=code_version())
+
+
+def markdown(res):
+    lines = [f"Long-time limit of `{res['evolve_file']}` against `{res['steady_file']}` "
+             f"(Delta = {res['delta']:g}, Bo = {res['bo']:g}).", "",
+             "| quantity | time-dependent | stationary solver | relative difference | target | met |",
+             "|---|---|---|---|---|---|"]
+    for r in res["rows"]:
+        lines.append(f"| {r['quantity']} | {r['evolve']:.8g} | {r['steady']:.8g} | "
+                     f"{r['relative_difference']:.1e} | {r['target']:g} | "
+                     f"{'yes' if r['met'] else 'NO'} |")
+    lines += ["", f"Run: stationary = {res['stationary']}, t = {res['final_time']:.4g}, "
+              f"{res['steps']:,} steps, {res['evolve_wall_seconds']:.0f} s; area drift "
+              f"{res['area_drift']:.1e}, volume drift {res['volume_drift']:.1e}, max div_s u "
+              f"{res['max_surface_divergence']:.1e}.  Stationary solver: "
+              f"{res['steady_seconds']:.1f} s for the continuation to this state from its "
+              f"seed ({res['steady_seed']}); speed-up "
+              f"{res['speed_up']:.0f}x.", "",
+              "The stationary shape on the time stepper's grid (its own tension solve): "
+              + "; ".join(f"N = {g['N']}: U differs from the stationary solver's by "
+                          f"{g['velocity_relative_difference']:.1e}, co-moving velocity "
+                          f"{g['comoving']:.1e} |U|" for g in res["steady_on_evolve_grid"])
+              + ".", ""]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--evolve", required=True)
+    p.add_argument("--steady", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--md")
+    a = p.parse_args(argv)
+    res = compare(a.evolve, a.steady)
+    with atomic_output(a.out) as tmp, open(tmp, "w") as f:
+        json.dump(res, f, indent=1)
+    if a.md:
+        with atomic_output(a.md) as tmp, open(tmp, "w") as f:
+            f.write(markdown(res))
+    for r in res["rows"]:
+        print(f"{r['quantity']}: {r['relative_difference']:.1e} (target {r['target']:g})",
+              file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
