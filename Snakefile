@@ -75,6 +75,8 @@ EVOLVE_HARD = config["benchmarks"].get("evolve_hard", {"cases": []})
 EVOLVE_HARD_CASES = {f"d{fmt(c['delta'])}_bo{fmt(c['bo'])}": c for c in EVOLVE_HARD["cases"]}
 LONG_TIME = config["benchmarks"].get("long_time")
 LONG_TIME_CASE = f"d{fmt(LONG_TIME['delta'])}_bo{fmt(LONG_TIME['bo'])}" if LONG_TIME else None
+LONG_TIME_STEADY = (f"data/states/d{fmt(LONG_TIME['delta'])}/bo{fmt(LONG_TIME['bo'])}.h5"
+                    if LONG_TIME else [])
 
 
 rule benchmarks:
@@ -517,8 +519,7 @@ rule long_time_comparison:
     """The long-time limit against `tether steady` at the same (Delta, Bo): U, r, L, R2."""
     input:
         evolve=f"data/evolve/long_time/{LONG_TIME_CASE}.h5",
-        steady=(f"data/states/d{fmt(LONG_TIME['delta'])}/bo{fmt(LONG_TIME['bo'])}.h5"
-                if LONG_TIME else []),
+        steady=LONG_TIME_STEADY,
     output:
         json="data/benchmarks/long_time_comparison.json",
         md="data/benchmarks/long_time_comparison.md",
@@ -531,13 +532,11 @@ rule long_time_comparison:
         "--steady {input.steady} --out {output.json} --md {output.md} 2> {log}"
 
 
-
 rule fig_long_time:
     """The run of `evolve_long_time`: shapes, |U / U_steady - 1|, tether radius, shape rate."""
     input:
         evolve=f"data/evolve/long_time/{LONG_TIME_CASE}.h5",
-        steady=(f"data/states/d{fmt(LONG_TIME['delta'])}/bo{fmt(LONG_TIME['bo'])}.h5"
-                if LONG_TIME else []),
+        steady=LONG_TIME_STEADY,
     output:
         pdf="figures/long_time.pdf",
         png="figures/long_time.png",
@@ -549,6 +548,7 @@ rule fig_long_time:
         "python figures/fig1_dynamics.py {output.pdf} {output.png} {input.evolve} "
         "{input.steady} --times 0,0.032,0.128,0.512,2.048,8.192,32.768 --relative-velocity "
         "2> {log}"
+
 
 rule fig1_dynamics:
     input:

@@ -111,21 +111,23 @@ def loose_run(rec, tol, steps=40, n_max=704):
     return dict(tol=tol, steps=rows, stopped=message, guard_rejections=evo.guard_rejections)
 
 
+def grid_velocity(B, X, Df):
+    """S_g(X) Df: the grid velocity of the fixed grid traction Df on the shape X = [r; z]."""
+    N = B.N
+    mer = es.meridian(B, X[:N], X[N:])
+    return es.grid_single_layer(B, single_layer_matrix(mer)) @ Df
+
+
 def kernel_derivative(B, r, z, Df, eps=1e-7):
     """K = d(S_g(r, z) Df)/d(r, z) at fixed grid traction Df, one-sided differences."""
     N = B.N
     X0 = np.concatenate([r, z])
-
-    def velocity(X):
-        mer = es.meridian(B, X[:N], X[N:])
-        return es.grid_single_layer(B, single_layer_matrix(mer)) @ Df
-
-    u0 = velocity(X0)
+    u0 = grid_velocity(B, X0, Df)
     K = np.empty((2 * N, 2 * N))
     for j in range(2 * N):
         X = X0.copy()
         X[j] += eps
-        K[:, j] = (velocity(X) - u0) / eps
+        K[:, j] = (grid_velocity(B, X, Df) - u0) / eps
     return K
 
 
@@ -134,17 +136,12 @@ def kernel_derivative_check(B, r, z, Df, columns, K):
     with eps 1e-6: is the difference derivative accurate (smooth quadrature)?"""
     N = B.N
     X0 = np.concatenate([r, z])
-
-    def velocity(X):
-        mer = es.meridian(B, X[:N], X[N:])
-        return es.grid_single_layer(B, single_layer_matrix(mer)) @ Df
-
     rows = []
     for j in columns:
         Xp, Xm = X0.copy(), X0.copy()
         Xp[j] += 1e-6
         Xm[j] -= 1e-6
-        central = (velocity(Xp) - velocity(Xm)) / 2e-6
+        central = (grid_velocity(B, Xp, Df) - grid_velocity(B, Xm, Df)) / 2e-6
         rows.append(dict(column=int(j), node=int(j % N), coordinate="r" if j < N else "z",
                          relative_difference=float(np.abs(K[:, j] - central).max()
                                                    / np.abs(central).max())))
