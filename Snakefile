@@ -86,6 +86,7 @@ rule benchmarks:
         "figures/evolve_work_precision.pdf",
         "data/benchmarks/fig1_diagnosis.json",
         "data/benchmarks/slow_manifold_step.json",
+        "data/benchmarks/exact_jacobian_probe.json",
         ["data/benchmarks/long_time_comparison.json", "figures/long_time.pdf"]
         if LONG_TIME else [],
         "data/benchmarks/blas_threads.csv",
@@ -490,6 +491,25 @@ rule slow_manifold_step:
     shell:
         "python benchmarks/slow_manifold_step.py --evolve {input} --kernel-derivative "
         "--out {output} 2> {log}"
+
+
+rule exact_jacobian_probe:
+    """Would the exact Jacobian allow long steps on the slow drift?  Translation defect and
+    leading eigenvalues of the frozen-kernel, difference, exact and banded Jacobians, ROS2
+    trial steps with them, backward Euler by Newton-Krylov."""
+    input:
+        "data/evolve/fig1_continued.h5",
+    output:
+        "data/benchmarks/exact_jacobian_probe.json",
+    log:
+        "logs/exact_jacobian_probe.log",
+    benchmark:
+        f"{RUNTIME}/exact_jacobian_probe.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/exact_jacobian_probe.py --evolve {input} --out {output} 2> {log}"
 
 
 rule evolve_long_time:

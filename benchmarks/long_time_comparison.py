@@ -22,15 +22,21 @@ the first state of a chain), as measured by `tether steady`.
 To separate the two discretisations from the dynamics, the stationary state is also put on
 the time stepper's grid at the run's final N and at twice that N (equidistributed, with
 the time stepper's own tension solve): its U and co-moving velocity there.
+
+How the stationarity test fired: the relative shape-change rate (history ``shape_rate``)
+in the last few unit-time windows of the run (mean, min and max over the steps in each),
+and the e-folding time of its decay from a log-linear fit over the last 30 time units.
 """
 import argparse
 import json
 import sys
 
+import numpy as np
+
 from tether import code_version
 from tether import evolve_spectral as es
 from tether.atomic import atomic_output
-from tether.evolve import EvolveSettings, Frame, initial_state
+from tether.evolve import EvolveSettings, Frame, initial_state, read_record
 from tether.io import read_attrs
 
 TARGETS = {"velocity": 1e-4, "tether_radius": 1e-3, "tether_length": 1e-3,
@@ -44,6 +50,21 @@ def steady_on_evolve_grid(steady_path, delta, bond, N):
     d = Frame(es.basis(N, s.q, s.n), st.r, st.z, bond, 0.0).diagnostics()
     return dict(N=N, velocity=d["velocity"],
                 comoving=d["rigid_residual"] / abs(d["velocity"]))
+
+
+def shape_rate_decay(evolve_path, windows=4, fit_span=30.0):
+    """The shape-change rate near the end of the run: per unit-time window and its decay."""
+    h = read_record(evolve_path).history
+    t, rate = np.asarray(h["time"]), np.asarray(h["shape_rate"])
+    rows = []
+    for k in range(windows):
+        m = (t > t[-1] - k - 1.0) & (t <= t[-1] - k)
+        rows.append(dict(t_from=float(t[-1] - k - 1.0), t_to=float(t[-1] - k),
+                         steps=int(m.sum()), mean=float(rate[m].mean()),
+                         min=float(rate[m].min()), max=float(rate[m].max())))
+    m = t > t[-1] - fit_span
+    slope = np.polyfit(t[m], np.log(rate[m]), 1)[0]
+    return dict(windows=rows, efold_time=float(-1.0 / slope), fit_span=fit_span)
 
 
 def compare(evolve_path, steady_path):
@@ -75,6 +96,7 @@ def compare(evolve_path, steady_path):
         evolve_wall_seconds=float(ev["wall_seconds"]), steady_seconds=steady_seconds,
         steady_seed=str(st.get("seed", "")) or "Bo = 0",
         steady_on_evolve_grid=on_grid,
+        shape_rate=shape_rate_decay(evolve_path),
         speed_up=float(ev["wall_seconds"]) / steady_seconds,
         evolve_version=str(ev["version"]), steady_version=str(st["version"]),
         version=code_version())
@@ -101,6 +123,14 @@ def markdown(res):
                           f"{g['velocity_relative_difference']:.1e}, co-moving velocity "
                           f"{g['comoving']:.1e} |U|" for g in res["steady_on_evolve_grid"])
               + ".", ""]
+    sr = res["shape_rate"]
+    lines += ["Relative shape-change rate at the end of the run (per unit time; mean, min and "
+              "max over the steps of each window): "
+              + "; ".join(f"t = {w['t_from']:.1f}-{w['t_to']:.1f}: {w['mean']:.1e} "
+                          f"({w['min']:.1e}-{w['max']:.1e}, {w['steps']} steps)"
+                          for w in sr["windows"])
+              + f".  It decays with e-folding time {sr['efold_time']:.1f} (log-linear fit over "
+              f"the last {sr['fit_span']:g} time units).", ""]
     return "\n".join(lines)
 
 
