@@ -36,8 +36,8 @@ from tether import shape_equation as se  # noqa: E402
 from tether import steady  # noqa: E402
 from tether.atomic import atomic_output  # noqa: E402
 from tether.collocation import Layout, Mesh, integration_matrix  # noqa: E402
-from tether.evolve import (EvolveSettings, Evolver, Frame, measurements, read_record,  # noqa: E402
-                           shape_from_file)
+from tether.evolve import (EvolveSettings, Evolver, Frame, initial_state,  # noqa: E402
+                           measurements, read_record)
 from tether.io import read_attrs  # noqa: E402
 from tether.quadrature import differentiation_matrix, gauss_legendre  # noqa: E402
 from tether.single_layer import single_layer_matrix  # noqa: E402
@@ -71,16 +71,14 @@ def resampled_dynamic_state(rec, grids):
     return out
 
 
-def steady_state_on_evolve_grids(path, bond, grids):
+def steady_state_on_evolve_grids(path, delta, bond, grids):
+    """The stationary state put on evolve grids of N nodes (tether.evolve.initial_state:
+    sampled, equidistributed, centred) and given the evolve's own tension solve."""
     out = []
-    s = EvolveSettings()
     for N in grids:
-        r, z = shape_from_file(path, N, s)
-        B = es.basis(N, s.q, s.n)
-        for _ in range(3):
-            terms = es.shape_terms(B, r, z, np.zeros(N), 0.0, 0.0)
-            r, z = es.equidistribute(B, r, z, terms, ell=s.ell, smooth=s.smooth, wphi=s.wphi)
-        out.append(frame_numbers(B, r, z, bond)[1])
+        s = EvolveSettings(N=N)
+        st = initial_state(delta, path, s)
+        out.append(frame_numbers(es.basis(N, s.q, s.n), st.r, st.z, bond)[1])
         log(f"  stationary state, N = {N}: co-moving {out[-1]['comoving']:.2e} |U|, "
             f"shape rate {out[-1]['shape_rate']:.3f}, U = {out[-1]['velocity']:.9g}")
     return out
@@ -250,7 +248,7 @@ def main(argv=None):
         rec, [int(v) for v in args.dynamic_grids.split(",")])
     log("2. the stationary state on evolve grids")
     res["steady_on_evolve_grid"] = steady_state_on_evolve_grids(
-        args.steady, rec.bond, [int(v) for v in args.steady_grids.split(",")])
+        args.steady, rec.delta, rec.bond, [int(v) for v in args.steady_grids.split(",")])
     log("3. exact transfer of the dynamic state onto a collocation mesh")
     res["transfer"] = transfer_numbers(rec, rec.delta)
     if args.continued:
