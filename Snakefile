@@ -125,7 +125,7 @@ rule evolve_hard:
         run="data/evolve/hard/{case}.h5",
         max_wall=EVOLVE_HARD.get("max_wall"),
         tol=EVOLVE_HARD.get("tol"),
-        dt_max=EVOLVE_HARD.get("dt_max"),
+        filter_order=EVOLVE_HARD.get("filter_order"),
         max_grid=EVOLVE_HARD.get("max_grid"),
     log:
         "logs/evolve_hard/{case}.log",
@@ -137,8 +137,8 @@ rule evolve_hard:
     shell:
         "python benchmarks/evolve_hard.py --delta {params.case[delta]} --bo {params.case[bo]} "
         "--t-end {params.case[t_end]} --max-wall {params.max_wall} --tol {params.tol} "
-        "--dt-max {params.dt_max} --max-grid {params.max_grid} --out {params.run} "
-        "--status {output} 2> {log}"
+        "--filter-order {params.filter_order} --max-grid {params.max_grid} "
+        "--out {params.run} --status {output} 2> {log}"
 
 
 rule steady_work_precision:

@@ -1,7 +1,10 @@
 """One time-dependent hard case: `tether evolve` from the prolate spheroid, outcome recorded.
 
 Usage: python benchmarks/evolve_hard.py --delta D --bo B --t-end T --max-wall S --tol TOL
-           --dt-max DT --max-grid N --out RUN.h5 --status STATUS.json
+           [--dt-max DT] [--filter-order P] --max-grid N --out RUN.h5 --status STATUS.json
+
+Without --dt-max the step has no cap; --filter-order is passed on to `tether evolve`
+(its default, 36, when not given).
 
 Runs the command line (so the hard case exercises exactly what a user runs) and writes a
 status file whatever happens: ``outcome`` is ``complete`` (T reached), ``capped`` (the
@@ -24,8 +27,10 @@ OUTCOMES = {0: "complete", 4: "capped", 3: "failed"}
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    for name in ("--delta", "--bo", "--t-end", "--max-wall", "--tol", "--dt-max"):
+    for name in ("--delta", "--bo", "--t-end", "--max-wall", "--tol"):
         ap.add_argument(name, type=float, required=True)
+    ap.add_argument("--dt-max", type=float, default=None)
+    ap.add_argument("--filter-order", type=int, default=None)
     ap.add_argument("--max-grid", type=int, required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--status", required=True)
@@ -36,9 +41,12 @@ def main(argv=None):
         out.unlink()      # a stale result must not pass for this run's
     cmd = ["tether", "evolve", "--delta", f"{args.delta:g}", "--bo", f"{args.bo:g}",
            "--initial", "prolate", "--t-end", f"{args.t_end:g}", "--out", str(out),
-           "--tol", f"{args.tol:g}", "--dt-max", f"{args.dt_max:g}",
-           "--max-grid", str(args.max_grid), "--max-wall", f"{args.max_wall:g}",
-           "--threads", "1"]
+           "--tol", f"{args.tol:g}", "--max-grid", str(args.max_grid),
+           "--max-wall", f"{args.max_wall:g}", "--threads", "1"]
+    if args.dt_max is not None:
+        cmd += ["--dt-max", f"{args.dt_max:g}"]
+    if args.filter_order is not None:
+        cmd += ["--filter-order", str(args.filter_order)]
     t0 = time.perf_counter()
     lines = []
     # progress lines are passed through as they come (the log shows the run's state)

@@ -73,7 +73,7 @@ benchmarks:
   evolve_hard:         # time-dependent hard cases from the prolate spheroid (tether evolve)
     max_wall: 1200     # [s] per run; a run stopped by this cap is reported as such
     tol: 5.0e-6
-    dt_max: 3.0e-4
+    filter_order: 16   # the Fig. 1 settings: no step cap needed (docs/dynamics.md)
     max_grid: 704
     cases:
       - {delta: 0.97, bo: 1000, t_end: 0.5}   # highest Bo of the paper's range

@@ -94,7 +94,7 @@ properties:
         properties:
           max_wall: {$ref: "#/definitions/positive"}
           tol: {$ref: "#/definitions/positive"}
-          dt_max: {$ref: "#/definitions/positive"}
+          filter_order: {type: integer, minimum: 0}
           max_grid: {type: integer, minimum: 64}
           cases:
             type: array
@@ -106,7 +106,7 @@ properties:
                 t_end: {$ref: "#/definitions/positive"}
               required: [delta, bo, t_end]
               additionalProperties: false
-        required: [max_wall, tol, dt_max, max_grid, cases]
+        required: [max_wall, tol, filter_order, max_grid, cases]
         additionalProperties: false
     required: [bie]
 required: [steady, chains, fig1, fig2, fig3, fit, benchmarks]
