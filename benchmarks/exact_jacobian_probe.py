@@ -109,8 +109,8 @@ class Probe:
 
     def jacobians(self):
         fr, N = self.frame, self.N
-        Z, DZ = fr.jacobian()
-        W = Z - fr.SgT @ np.linalg.solve(fr.A, DZ)
+        Z, _ = fr.jacobian()
+        W = Z - self.tension_response(Z)
         t0 = time.perf_counter()
         u0 = self.velocity(self.X0)
         J_fd = np.empty((2 * N, 2 * N))
@@ -133,10 +133,17 @@ class Probe:
                                                             / np.linalg.norm(K))
         return M, seconds
 
+    def tension_response(self, M):
+        """S T A^-1 Div M: the velocity of the tension increment that makes the velocity
+        increment M dX divergence-free (so M - tension_response(M) is P M)."""
+        fr = self.frame
+        if not hasattr(self, "_tension_lu"):
+            self._tension_lu = scipy.linalg.lu_factor(fr.A)
+        return fr.SgT @ scipy.linalg.lu_solve(self._tension_lu, fr.Div @ M)
+
     def with_kernel(self, W, K):
         """W + P K: the kernel derivative with the tension increment it implies."""
-        fr = self.frame
-        return W + K - fr.SgT @ np.linalg.solve(fr.A, fr.Div @ K)
+        return W + K - self.tension_response(K)
 
     def leading_eigenvalues(self, M, count=5):
         N = self.N
