@@ -61,11 +61,15 @@ def level_set_profile(parts, z_front, eps, gamma=None, c_m_rear=np.nan, samples=
 
 
 def tethered(R=1.0, a=0.1, alpha=0.02, ell=2.0, R2=0.3, c2=None, eps_rel=0.02,
-             gamma=None, samples=4000):
-    """Mother + conical tether + daughter (eps = eps_rel a^2); returns (profile, expected)."""
+             gamma=None, samples=4000, cM=None):
+    """Mother + conical tether + daughter (eps = eps_rel a^2); returns (profile, expected).
+
+    The mother is the ellipse of equatorial radius R and axial semi-axis cM (a sphere for
+    cM = R), the daughter that of R2 and c2."""
     c2 = R2 if c2 is None else c2
+    cM = R if cM is None else cM
     eps = eps_rel * a * a
-    z_j = np.sqrt(R * R - a * a)
+    z_j = cM * np.sqrt(1 - (a / R) ** 2)
 
     def r_T(z):
         return a + alpha * (z - z_j)
@@ -74,20 +78,21 @@ def tethered(R=1.0, a=0.1, alpha=0.02, ell=2.0, R2=0.3, c2=None, eps_rel=0.02,
     z_D = z_dj + c2 * np.sqrt(1 - (a_dj / R2) ** 2)
     lo, hi = 0.0, z_D          # the tube's (hemispherical) caps are hidden in the bulbs
     parts = [
-        (lambda z: R * R - z * z, lambda z: -2 * z),
+        (lambda z: R * R * (1 - (z / cM) ** 2), lambda z: -2 * R * R * z / cM ** 2),
         (lambda z: r_T(z) ** 2 - np.maximum(lo - z, 0) ** 2 - np.maximum(z - hi, 0) ** 2,
          lambda z: 2 * alpha * r_T(z) + 2 * np.maximum(lo - z, 0) - 2 * np.maximum(z - hi, 0)),
         (lambda z: R2 * R2 * (1 - ((z - z_D) / c2) ** 2),
          lambda z: -2 * R2 * R2 * (z - z_D) / c2 ** 2),
     ]
-    prof = level_set_profile(parts, -R, eps, gamma=gamma, c_m_rear=c2 / R2 ** 2,
+    prof = level_set_profile(parts, -cM, eps, gamma=gamma, c_m_rear=c2 / R2 ** 2,
                              samples=samples)
     # slope jump of rho at the two joins, which sets their widths dz ~ eps / jump
-    jump_M = 2 * z_j + 2 * alpha * a
+    slope_M = 2 * R * R * z_j / cM ** 2
+    jump_M = slope_M + 2 * alpha * a
     jump_D = 2 * R2 * R2 * (z_D - z_dj) / c2 ** 2 - 2 * alpha * a_dj
     # the neck (minimum of r) sits past z_j where the mother's weight w_M/w_T = alpha a / z_j
-    neck_shift = eps * np.log(z_j / (alpha * a)) / (2 * z_j) if alpha > 0 else np.inf
-    return prof, dict(R=R, a=a, alpha=alpha, ell=ell, R2=R2, c2=c2, eps=eps, z_j=z_j,
+    neck_shift = eps * np.log(slope_M / (2 * alpha * a)) / slope_M if alpha > 0 else np.inf
+    return prof, dict(R=R, a=a, alpha=alpha, ell=ell, R2=R2, c2=c2, cM=cM, eps=eps, z_j=z_j,
                       z_dj=z_dj, a_dj=a_dj, z_D=z_D, dz_M=eps / jump_M, dz_D=eps / jump_D,
                       neck_shift=neck_shift)
 
@@ -165,13 +170,57 @@ def test_alternative_definitions():
     assert abs(m["tether_length"] - m["tether_length_sphere"] - cap) < 2e-3
 
 
+def test_model_length_two_spheres_and_a_tube():
+    # two spheres (R = 1, R2 = 0.3) joined by a tube: the sphere-cylinder-sphere length is the
+    # gap between the two spheres, z_D - R2 - R, exactly (the poles are far from the joins,
+    # where the smooth maximum is exact): the tube length ell less the two caps it hides
+    prof, e = tethered(eps_rel=0.01)
+    m = measure(prof)
+    assert m["vesicle_length"] == pytest.approx(e["z_D"] + e["R2"] + e["R"], abs=1e-10)
+    gap = e["z_D"] - e["R2"] - e["R"]
+    assert m["tether_length_model"] == pytest.approx(gap, abs=1e-9)
+    caps = (e["R"] - e["z_j"]) + (e["R2"] - np.sqrt(e["R2"] ** 2 - e["a_dj"] ** 2))
+    assert gap == pytest.approx(e["ell"] - caps, abs=1e-12)
+    # spherical daughter: both daughter radii, hence both model lengths, agree
+    assert m["tether_length_model_pole"] == pytest.approx(m["tether_length_model"], abs=1e-9)
+    # with bulbs that are exact spheres the neck lies inside the mother's sphere (z_t < R)
+    # and the flare inside the daughter's, so the model length is the shorter one here; on
+    # the computed shapes the mother's rear is drawn out behind its sphere and the order is
+    # reversed (docs/measurements.md)
+    assert float(prof.z(m["neck_s"])) < e["R"]
+    assert m["tether_length_model"] < m["tether_length"]
+
+
+def test_model_length_with_elliptic_bulbs():
+    # elliptic daughter (R2 = 0.3 equatorial, c2 = 0.25 axial): the pole version uses the
+    # curvature radius R2^2 / c2 = 0.36 for the daughter sphere
+    prof, e = tethered(c2=0.25, eps_rel=0.01)
+    m = measure(prof)
+    extent = e["z_D"] + e["c2"] + e["R"]
+    assert m["vesicle_length"] == pytest.approx(extent, abs=1e-10)
+    assert m["tether_length_model"] == pytest.approx(extent - 2 * e["R"] - 2 * e["R2"],
+                                                     abs=1e-9)
+    assert m["tether_length_model_pole"] == pytest.approx(
+        extent - 2 * e["R"] - 2 * e["R2"] ** 2 / e["c2"], abs=1e-9)
+    # a mother that is not quite spherical (prolate, axial semi-axis cM = 1.05 R): the model
+    # replaces it by the sphere of its equatorial radius, so the mother's elongation enters
+    # the tether length twice: L_model = (gap between the bulbs' surfaces) + 2 (cM - R)
+    prof, e = tethered(cM=1.05, eps_rel=0.01)
+    m = measure(prof)
+    assert m["mother_radius"] == pytest.approx(e["R"], abs=1e-9)
+    surface_gap = e["z_D"] - e["R2"] - e["cM"]
+    assert m["tether_length_model"] == pytest.approx(
+        surface_gap + 2 * (e["cM"] - e["R"]), abs=1e-9)
+
+
 def test_sampling_grid_does_not_move_the_results():
     # the grid only brackets crossings (brentq to 1e-14) and the psi minimum; the flat
     # minimum of psi fixes the daughter junction to ~sqrt(eps) of the arclength only
     m1 = measure(tethered(samples=4000)[0])
     m2 = measure(tethered(samples=16000)[0])
     for k in ("tether_radius", "mother_radius", "daughter_radius", "neck_s", "daughter_s",
-              "tether_length_sphere", "tether_length_2r"):
+              "tether_length_sphere", "tether_length_2r", "vesicle_length",
+              "tether_length_model", "tether_length_model_pole"):
         assert m1[k] == pytest.approx(m2[k], rel=1e-11, abs=1e-12), k
     for k in ("tether_length", "tether_length_arc", "daughter_junction_s"):
         assert m1[k] == pytest.approx(m2[k], rel=1e-6), k

@@ -19,6 +19,12 @@ and local minima its down-crossings.
   study: ``tether_length_arc`` = s_dj - s_t (along the meridian), ``tether_length_sphere`` =
   z(s_D) - R2 - z(s_t) (up to the front of the daughter's equatorial sphere),
   ``tether_length_2r`` up to the first point after the neck where r = 2 r.
+* ``vesicle_length`` = z_max - z_min (the whole shape, axial).
+* the sphere-cylinder-sphere model length of the tether force balance (two spheres of radii
+  R and R2 joined by a cylinder): ``tether_length_model`` = vesicle_length - 2 R - 2 R2 with
+  the equatorial R2, ``tether_length_model_pole`` the same with ``daughter_radius_pole``.
+  Unlike the lengths above it does not start at the neck: it also counts the mother's rear
+  cap between its equatorial sphere and the neck, and it needs no flare point.
 * ``junction_tension`` = gamma(s_t); ``daughter_tension`` gamma2 = gamma at the rear pole
   (the point of the daughter farthest from the tether; the tension varies by ~60 % over a
   small daughter because of its own friction); ``daughter_tension_equator`` = gamma(s_D).
@@ -37,7 +43,8 @@ from scipy.optimize import brentq, minimize_scalar
 TETHER_FIELDS = ("tether_radius", "tether_length", "daughter_radius", "junction_tension",
                  "daughter_tension", "aspect_ratio", "daughter_radius_pole",
                  "tether_length_arc", "tether_length_sphere", "tether_length_2r",
-                 "daughter_tension_equator", "neck_s", "daughter_junction_s", "daughter_s")
+                 "daughter_tension_equator", "neck_s", "daughter_junction_s", "daughter_s",
+                 "tether_length_model", "tether_length_model_pole")
 
 
 @dataclass
@@ -82,6 +89,16 @@ def _crossings(f, s, value, direction):
     return np.array(out)
 
 
+def _extremum(f, s, values, sign):
+    """max (sign +1) or min (sign -1) of f on [s[0], s[-1]], refined between samples."""
+    i = int(np.argmax(sign * values))
+    if i in (0, len(s) - 1):
+        return float(values[i])
+    res = minimize_scalar(lambda x: -sign * f(x), bounds=(s[i - 1], s[i + 1]),
+                          method="bounded", options=dict(xatol=1e-13 * (s[-1] - s[0])))
+    return float(max(sign * values[i], -res.fun) * sign)
+
+
 def measure(profile):
     """Dictionary of the measured quantities (NaN where undefined)."""
     s = profile.grid()
@@ -89,6 +106,9 @@ def measure(profile):
     out = {k: np.nan for k in TETHER_FIELDS}
     zs = profile.z(s)
     rs = profile.r(s)
+    # the poles are the usual extremes of z, but a pear or a pearl may bulge beyond them
+    vesicle_length = _extremum(profile.z, s, zs, +1) - _extremum(profile.z, s, zs, -1)
+    out["vesicle_length"] = vesicle_length
     ups = _crossings(f, s, 0.5 * np.pi, +1)
     if len(ups) == 0:
         out.update(mother_radius=float(np.max(rs)), shape_aspect_ratio=float(
@@ -124,17 +144,20 @@ def measure(profile):
     two = two[(two > s_t) & (two <= s_D)]
     L2 = float(profile.z(two[0]) - profile.z(s_t)) if len(two) else np.nan
     z_t = float(profile.z(s_t))
+    R2_pole = float(1.0 / abs(profile.c_m_rear)) \
+        if np.isfinite(profile.c_m_rear) and profile.c_m_rear != 0 else np.nan
     out.update(
         has_tether=True, tether_radius=r_t, tether_length=L, daughter_radius=R2,
         junction_tension=float(profile.gamma(s_t)),
         daughter_tension=float(profile.gamma(profile.length)),
         daughter_tension_equator=float(profile.gamma(s_D)),
         aspect_ratio=L / (2.0 * r_t),
-        daughter_radius_pole=float(1.0 / abs(profile.c_m_rear))
-        if np.isfinite(profile.c_m_rear) and profile.c_m_rear != 0 else np.nan,
+        daughter_radius_pole=R2_pole,
         tether_length_arc=float(s_dj - s_t),
         tether_length_sphere=float(profile.z(s_D) - R2 - z_t), tether_length_2r=L2,
-        neck_s=float(s_t), daughter_junction_s=s_dj, daughter_s=float(s_D))
+        neck_s=float(s_t), daughter_junction_s=s_dj, daughter_s=float(s_D),
+        tether_length_model=vesicle_length - 2.0 * R - 2.0 * R2,
+        tether_length_model_pole=vesicle_length - 2.0 * R - 2.0 * R2_pole)
     return out
 
 
