@@ -1,5 +1,14 @@
-# Reduced configuration for CI (tests/test_pipeline.py): the same DAG with 12 states
-# and a coarser mesh, end to end in a few minutes on 2 cores.  Merged over config.yaml.
+# Reduced configuration for CI (tests/test_pipeline.py): the same DAG on 18 states and a
+# coarser mesh, end to end in a few minutes on 2 cores.  Merged over config.yaml.
+#
+# The states are a fixed subsample of the full sweep (config/config.yaml), chosen to
+# represent it across the whole range of excess area, not to fit any value: six of its
+# fourteen chains, both ends of its Delta range (0.3, 1.3), the chain of Figs. 2 and 3
+# (0.93) and three spread between (0.5, 0.7, 1.1), and in each chain the first, middle and
+# last Bond number of its window.  The fit therefore
+# estimates the same quantity as the full sweep's (docs/lambda.md gives the offset).
+run: ci               # every output goes to data/ci/
+
 steady:
   order: 16
   mesh_tol: 1.0e-8
@@ -8,9 +17,12 @@ steady:
   bo_step: 40
 
 chains:
-  - {delta: 0.85, bo: [250, 304, 350, 400]}
-  - {delta: 0.93, bo: [250, 304, 350, 400]}
-  - {delta: 1.05, bo: [250, 304, 350, 400]}
+  - {delta: 0.3, bo: [1000, 1100, 1200]}
+  - {delta: 0.5, bo: [450, 600, 700]}
+  - {delta: 0.7, bo: [304, 450, 600]}
+  - {delta: 0.93, bo: [59, 304, 500]}
+  - {delta: 1.1, bo: [200, 350, 450]}
+  - {delta: 1.3, bo: [180, 260, 340]}
 
 fig1:
   enabled: false
@@ -18,10 +30,10 @@ fig1:
   bo: 490
   t_end: null
 
-fig2: {delta: 0.93, bo: [250, 304, 350, 400]}
+fig2: {delta: 0.93, bo: [59, 304, 500]}
 fig3:
   top: {delta: 0.93, bo: 304}
-  bottom: {bo: 304, delta: [0.85, 0.93, 1.05]}
+  bottom: {bo: 304, delta: [0.7, 0.93]}
 
 fit:
   min_aspect_ratio: 5

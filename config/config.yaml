@@ -10,6 +10,8 @@
 # 1.3) and ends where continuation steps of 50 in Bo are still cheap (below Bo ~ 450-700;
 # beyond, the frozen-traction Newton needs steps of 2-5).  The fit keeps the states whose
 # tether has an aspect ratio L/(2r) >= fit.min_aspect_ratio.
+run: full             # every output goes to data/full/
+
 steady:
   order: 16            # Gauss-Legendre nodes per panel
   mesh_tol: 1.0e-10    # panel refinement: Legendre tails of psi, H, gamma

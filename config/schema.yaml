@@ -4,6 +4,10 @@ type: object
 definitions:
   positive: {type: number, exclusiveMinimum: 0}
 properties:
+  run:
+    description: name of the run directory data/<run>/ that receives every output
+    type: string
+    pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"
   steady:
     description: settings of every `tether steady` job
     type: object
@@ -109,4 +113,4 @@ properties:
         required: [max_wall, tol, filter_order, max_grid, cases]
         additionalProperties: false
     required: [bie]
-required: [steady, chains, fig1, fig2, fig3, fit, benchmarks]
+required: [run, steady, chains, fig1, fig2, fig3, fit, benchmarks]

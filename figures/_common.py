@@ -11,8 +11,23 @@ import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from tether.atomic import atomic_output  # noqa: E402
+
 plt.rcParams.update({"font.size": 9, "axes.linewidth": 0.8, "savefig.bbox": "tight",
                      "figure.dpi": 110})
+
+
+# how each measurement definition of the tether force balance is written on a figure
+# (tether.fit.LENGTHS and DAUGHTERS; docs/measurements.md)
+LENGTH_LABELS = {
+    "tether_length_model": "model: $(z_{max}-z_{min}) - 2R - 2R_2$",
+    "tether_length": "neck to flare (axial)",
+    "tether_length_arc": "neck to flare (arclength)",
+    "tether_length_sphere": "neck to daughter's sphere",
+    "tether_length_2r": "neck to $r = 2r_{neck}$",
+}
+DAUGHTER_LABELS = {"daughter_radius_pole": "$R_2$: rear-pole curvature",
+                   "daughter_radius": "$R_2$: equatorial"}
 
 
 def read_profile(path):
@@ -30,7 +45,12 @@ def draw_shape(ax, r, z, x0=0.0, z0=0.0, **kw):
     ax.plot(x0 + rr, zz, **kw)
 
 
-def save(fig, pdf, png):
-    fig.savefig(pdf)
-    fig.savefig(png, dpi=160)
+def save(fig, pdf, png, dpi=160):
+    """Write the figure as PDF and PNG, atomically (a killed job leaves the previous file or
+    none) and the same bytes on every run: no creation date in the PDF (matplotlib's PNG
+    metadata holds only its version)."""
+    with atomic_output(pdf) as tmp:
+        fig.savefig(tmp, format="pdf", metadata={"CreationDate": None})
+    with atomic_output(png) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi)
     plt.close(fig)

@@ -6,11 +6,9 @@ traction error against unknowns.  One colour per aspect ratio, one marker per va
 """
 import sys
 
-import matplotlib
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
+from _common import plt, save
 
 
 def main(csv, pdf, png):
@@ -36,8 +34,7 @@ def main(csv, pdf, png):
                  "(Oberbeck) and traction $t \\propto x\\cdot n$", fontsize=10)
     for ax in axes:
         ax.grid(True, which="major", alpha=0.3)
-    fig.savefig(pdf)
-    fig.savefig(png, dpi=150)
+    save(fig, pdf, png, dpi=150)
 
 
 if __name__ == "__main__":

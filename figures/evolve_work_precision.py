@@ -9,13 +9,11 @@ the finest run of each sweep (marked in the CSV).
 """
 import sys
 
-import matplotlib
+from matplotlib.ticker import NullFormatter
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+from _common import plt, save
 
 ERRORS = {"velocity_error": ("U (relative)", "o-"),
           "shape_error": ("shape [R0]", "s--"),
@@ -50,8 +48,7 @@ def main(csv, pdf, png):
         ax.grid(True, which="major", alpha=0.3)
     fig.suptitle(f"tether evolve: Delta = {meta.delta:g}, Bo = {meta.bo:g} from the prolate "
                  f"spheroid, errors at T = {meta.t_end:g}", fontsize=10)
-    fig.savefig(pdf)
-    fig.savefig(png, dpi=150)
+    save(fig, pdf, png, dpi=150)
 
 
 if __name__ == "__main__":

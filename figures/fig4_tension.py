@@ -1,6 +1,7 @@
 """Fig. 4: tension at the tether/mother junction against 1/r^2 for all stationary states
 with a developed tether, with the tether balance gamma = 1/(2 r^2); inset: the tether force
-balance 2 pi (1/r - 1/R2) against (2/9) L Bo with the fitted slope lambda.
+balance 2 pi (1/r - 1/R2) against (2/9) L Bo with the fitted slope lambda, for the
+definitions of L and R2 that the fit JSON names as chosen (``definitions``).
 
 Usage: python figures/fig4_tension.py OUT.pdf OUT.png TABLE.csv LAMBDA.json
 """
@@ -10,7 +11,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from _common import plt, save
+from _common import DAUGHTER_LABELS, LENGTH_LABELS, plt, save
 
 
 def main(pdf, png, table, fit):
@@ -32,16 +33,19 @@ def main(pdf, png, table, fit):
     ax.set_title(f"{len(df)} stationary states with a tether (L/2r >= "
                  f"{res['min_aspect_ratio']:g})", fontsize=8.5)
     ins = ax.inset_axes([0.58, 0.1, 0.38, 0.36])
-    x = (2 / 9) * df.tether_length * df.bo
-    y = 2 * np.pi * (1 / df.tether_radius - 1 / df.daughter_radius)
+    defs = res["definitions"]
+    x = (2 / 9) * df[defs["length_column"]] * df.bo
+    y = 2 * np.pi * (1 / df.tether_radius - 1 / df[defs["daughter_radius"]])
     ins.scatter(x, y, s=5, c=df.delta, cmap="viridis", lw=0)
     xx = np.array([0, 1.05 * x.max()])
     ins.plot(xx, res["lambda"] * xx, "k-", lw=0.8)
     ins.set_xlabel(r"$(2/9)\,L\,\mathrm{Bo}$", fontsize=7)
     ins.set_ylabel(r"$2\pi(1/r - 1/R_2)$", fontsize=7)
     ins.tick_params(labelsize=6)
-    ins.text(0.05, 0.9, f"$\\lambda$ = {res['lambda']:.3f}\n[{res['ci_low']:.3f}, "
-             f"{res['ci_high']:.3f}]", transform=ins.transAxes, va="top", fontsize=6.5)
+    ins.text(0.04, 0.95, f"$\\lambda$ = {res['lambda']:.3f} [{res['ci_low']:.3f}, "
+             f"{res['ci_high']:.3f}]\n$L$: {LENGTH_LABELS[defs['length']]}\n"
+             f"{DAUGHTER_LABELS[defs['daughter_radius']]}", transform=ins.transAxes,
+             va="top", fontsize=5.5)
     save(fig, pdf, png)
 
 

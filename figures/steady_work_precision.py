@@ -10,12 +10,10 @@ nodes are the clearer axis.  Errors at rounding level are drawn at 1e-16.
 """
 import sys
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+from _common import plt, save
 
 ERRS = ("err_velocity", "err_tether_radius", "err_tether_length", "err_daughter_radius",
         "err_junction_tension", "err_daughter_tension")
@@ -42,8 +40,7 @@ def main(csv, pdf, png):
     np.atleast_1d(axes)[0].legend(fontsize=7)
     fig.suptitle("tether steady: accuracy against resolution (labels: mesh_tol, wall time "
                  "from the neighbouring state, one core)", fontsize=10)
-    fig.savefig(pdf)
-    fig.savefig(png, dpi=150)
+    save(fig, pdf, png, dpi=150)
 
 
 if __name__ == "__main__":

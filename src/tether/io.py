@@ -18,7 +18,11 @@ Layout of a ``tether steady`` file:
 * group ``path`` (optional): the continuation path that led here (delta, bo, seconds).
 
 Files are written to ``<name>.tmp-<pid>`` and renamed: a reader never sees half a file.
+What records how and when a state was computed rather than what it is (``PROVENANCE_ATTRS``,
+``PROVENANCE_DATASETS``: timings and the code version) changes from run to run; everything
+else is the same bytes on every run of the same case (``science_digest``).
 """
+import hashlib
 import json
 from dataclasses import asdict
 
@@ -30,6 +34,9 @@ from .atomic import atomic_output
 from .version import code_version
 
 FORMAT = "tether-steady-1"
+PROVENANCE_ATTRS = ("wall_seconds", "bie_seconds", "newton_seconds", "continuation_seconds",
+                    "version")
+PROVENANCE_DATASETS = ("path/seconds",)
 
 
 def profile_arrays(state):
@@ -133,3 +140,22 @@ def read_state(path):
 def read_attrs(path):
     with h5py.File(path, "r") as f:
         return {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
+
+
+def science_digest(path):
+    """SHA-256 of a state file's content less its provenance: every dataset's name, dtype,
+    shape and bytes and every attribute's name and value, in sorted order."""
+    h = hashlib.sha256()
+    with h5py.File(path, "r") as f:
+        items = []
+        f.visititems(lambda name, obj: items.append((name, obj)))
+        for name, obj in sorted([("", f)] + items, key=lambda item: item[0]):
+            for key in sorted(obj.attrs):
+                if name == "" and key in PROVENANCE_ATTRS:
+                    continue
+                h.update(f"{name}@{key}={obj.attrs[key]!r}".encode())
+            if isinstance(obj, h5py.Dataset) and name not in PROVENANCE_DATASETS:
+                data = obj[()]
+                h.update(f"{name}:{data.dtype}:{data.shape}".encode())
+                h.update(np.ascontiguousarray(data).tobytes())
+    return h.hexdigest()

@@ -4,7 +4,8 @@ Usage: python -m tether.runtime OUT.csv BENCHMARK_DIR STATE.h5 [STATE.h5 ...]
 For each state file data/states/d<delta>/bo<bo>.h5 the record BENCHMARK_DIR/d<delta>_bo<bo>.tsv
 (wall seconds, max RSS, CPU time; they include Python start-up and the numba cache load)
 is joined with the solver's own timings stored in the HDF5 file (continuation_seconds,
-continuation_steps, n_nodes, outer_iterations).
+continuation_steps, n_nodes, outer_iterations, the boundary-integral and Newton seconds of
+the last step) and the code version that computed the state.
 """
 import sys
 from pathlib import Path
@@ -25,7 +26,9 @@ def main(argv=None):
         rec = dict(delta=a["delta"], bo=a["bo"], n_nodes=a["n_nodes"],
                    continuation_steps=a.get("continuation_steps"),
                    solver_seconds=a.get("continuation_seconds"),
-                   last_step_seconds=a["wall_seconds"], outer_iterations=a["outer_iterations"])
+                   last_step_seconds=a["wall_seconds"], bie_seconds=a.get("bie_seconds"),
+                   newton_seconds=a.get("newton_seconds"),
+                   outer_iterations=a["outer_iterations"], version=a.get("version"))
         tsv = bench_dir / f"{p.parent.name}_{p.stem}.tsv"
         if tsv.exists():
             b = pd.read_csv(tsv, sep="\t").iloc[-1]

@@ -2,8 +2,10 @@
 
 Usage: python -m tether.tables OUT.csv STATE.h5 [STATE.h5 ...]
 Columns: every scalar root attribute of the files (delta, bo, velocity, tether_radius, ...,
-the alternative measurements, residuals, timings, version) plus ``file``.  Rows are
-sorted by (delta, bo).  Written atomically.
+the alternative measurements, residuals) plus ``file``, except the timings and the code
+version (``tether.io.PROVENANCE_ATTRS``): those change from run to run and go to the runtime table
+(tether.runtime), so that two runs of one configuration write the same bytes here.  Rows
+are sorted by (delta, bo).  Written atomically.
 """
 import sys
 
@@ -11,14 +13,14 @@ import numpy as np
 import pandas as pd
 
 from .atomic import atomic_output
-from .io import read_attrs
+from .io import PROVENANCE_ATTRS, read_attrs
 
 
 def build_table(paths):
     rows = []
     for p in paths:
         a = read_attrs(p)
-        row = {k: v for k, v in a.items() if np.ndim(v) == 0}
+        row = {k: v for k, v in a.items() if np.ndim(v) == 0 and k not in PROVENANCE_ATTRS}
         row["file"] = str(p)
         rows.append(row)
     df = pd.DataFrame(rows)

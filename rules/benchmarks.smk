@@ -1,0 +1,208 @@
+# Work-precision studies and hard cases (target `benchmarks`, not in the default: about
+# three CPU-hours).  The write-up's benchmark part also quotes the studies' Fig. 1
+# diagnosis, so this target runs rules/studies.smk too.
+
+
+rule benchmarks:
+    input:
+        f"{OUT}/figures/bie_work_precision.pdf",
+        f"{OUT}/figures/steady_work_precision.pdf",
+        f"{OUT}/figures/evolve_work_precision.pdf",
+        f"{OUT}/benchmarks/blas_threads.csv",
+        f"{OUT}/figures/continuation_reach.pdf",
+        f"{OUT}/tables/hard_cases.md",
+        f"{OUT}/paper/benchmarks.md",
+        rules.studies.input,
+
+
+rule bie_work_precision:
+    """Drag error against wall time for rigid spheroids of aspect ratio 1-200."""
+    output:
+        f"{OUT}/benchmarks/bie_work_precision.csv",
+    params:
+        repeats=BENCH["bie"]["repeats"],
+        quick="--quick" if BENCH["bie"]["quick"] else "",
+    log:
+        f"{LOGS}/bie_work_precision.log",
+    benchmark:
+        f"{RUNTIME}/bie_work_precision.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/bie_work_precision.py --out {output} --repeats {params.repeats} "
+        "{params.quick} > {log} 2>&1"
+
+
+rule fig_bie_work_precision:
+    input:
+        f"{OUT}/benchmarks/bie_work_precision.csv",
+    output:
+        pdf=f"{OUT}/figures/bie_work_precision.pdf",
+        png=f"{OUT}/figures/bie_work_precision.png",
+        md=f"{OUT}/benchmarks/bie_summary.md",
+    log:
+        f"{LOGS}/fig_bie_work_precision.log",
+    conda:
+        ENV
+    shell:
+        "(python figures/bie_work_precision.py {input} {output.pdf} {output.png} && "
+        "python benchmarks/summarize_bie.py {input} {output.md}) > {log} 2>&1"
+
+
+rule steady_work_precision:
+    """Accuracy against time of the stationary solver, from a neighbouring state."""
+    output:
+        f"{OUT}/benchmarks/steady_work_precision.csv",
+    log:
+        f"{LOGS}/steady_work_precision.log",
+    benchmark:
+        f"{RUNTIME}/steady_work_precision.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/steady_work_precision.py --out {output} > {log} 2>&1"
+
+
+rule fig_steady_work_precision:
+    input:
+        f"{OUT}/benchmarks/steady_work_precision.csv",
+    output:
+        pdf=f"{OUT}/figures/steady_work_precision.pdf",
+        png=f"{OUT}/figures/steady_work_precision.png",
+        md=f"{OUT}/benchmarks/steady_summary.md",
+    log:
+        f"{LOGS}/fig_steady_work_precision.log",
+    conda:
+        ENV
+    shell:
+        "(python figures/steady_work_precision.py {input} {output.pdf} {output.png} && "
+        "python benchmarks/summarize_steady.py {input} {output.md}) > {log} 2>&1"
+
+
+rule evolve_work_precision:
+    """Error at a fixed time against cost of the time stepper, tolerance and grid sweeps."""
+    output:
+        f"{OUT}/benchmarks/evolve_work_precision.csv",
+    log:
+        f"{LOGS}/evolve_work_precision.log",
+    benchmark:
+        f"{RUNTIME}/evolve_work_precision.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/evolve_work_precision.py --out {output} > {log} 2>&1"
+
+
+rule fig_evolve_work_precision:
+    input:
+        f"{OUT}/benchmarks/evolve_work_precision.csv",
+    output:
+        pdf=f"{OUT}/figures/evolve_work_precision.pdf",
+        png=f"{OUT}/figures/evolve_work_precision.png",
+        md=f"{OUT}/benchmarks/evolve_summary.md",
+    log:
+        f"{LOGS}/fig_evolve_work_precision.log",
+    conda:
+        ENV
+    shell:
+        "(python figures/evolve_work_precision.py {input} {output.pdf} {output.png} && "
+        "python benchmarks/summarize_evolve.py {input} {output.md}) > {log} 2>&1"
+
+
+rule blas_threads:
+    """Dense solves with 1 or 2 BLAS threads beside a busy process (why every job uses 1).
+    It asks for two cores, so that no other job of the DAG runs beside its timings (a
+    constant, not workflow.cores: that is undefined in `snakemake --unlock` and on a
+    cluster)."""
+    output:
+        f"{OUT}/benchmarks/blas_threads.csv",
+    log:
+        f"{LOGS}/blas_threads.log",
+    threads: 2
+    conda:
+        ENV
+    shell:
+        "python benchmarks/blas_threads.py --out {output} 2> {log}"
+
+
+rule reach:
+    """Continuation in Bo at fixed Delta until Bo_max, a stall or the wall-time limit."""
+    output:
+        f"{OUT}/reach/d{{delta}}.csv",
+    params:
+        bo_max=REACH["bo_max"],
+        wall=REACH["wall_limit"],
+    log:
+        f"{LOGS}/reach/d{{delta}}.log",
+    benchmark:
+        f"{RUNTIME}/reach/d{{delta}}.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/reach.py --delta {wildcards.delta} --bo-max {params.bo_max} "
+        "--wall-limit {params.wall} --out {output} 2> {log}"
+
+
+rule fig_continuation_reach:
+    """r, L and U against Bo along each continuation of the reach study."""
+    input:
+        [f"{OUT}/reach/d{fmt(d)}.csv" for d in REACH["deltas"]],
+    output:
+        pdf=f"{OUT}/figures/continuation_reach.pdf",
+        png=f"{OUT}/figures/continuation_reach.png",
+    log:
+        f"{LOGS}/fig_continuation_reach.log",
+    conda:
+        ENV
+    shell:
+        "python figures/continuation_reach.py {output.pdf} {output.png} {input} 2> {log}"
+
+
+rule evolve_hard:
+    """A time-dependent hard case from the prolate spheroid; its outcome (complete, capped
+    by the wall-time limit, or failed with the solver's diagnosis) goes to the JSON.  The
+    run file (params.run) is not a declared output: a failed run leaves none."""
+    output:
+        f"{OUT}/evolve/hard/{{case}}.json",
+    params:
+        case=lambda wc: EVOLVE_HARD_CASES[wc.case],
+        run=f"{OUT}/evolve/hard/{{case}}.h5",
+        max_wall=EVOLVE_HARD.get("max_wall"),
+        tol=EVOLVE_HARD.get("tol"),
+        filter_order=EVOLVE_HARD.get("filter_order"),
+        max_grid=EVOLVE_HARD.get("max_grid"),
+    log:
+        f"{LOGS}/evolve_hard/{{case}}.log",
+    benchmark:
+        f"{RUNTIME}/evolve_hard/{{case}}.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/evolve_hard.py --delta {params.case[delta]} --bo {params.case[bo]} "
+        "--t-end {params.case[t_end]} --max-wall {params.max_wall} --tol {params.tol} "
+        "--filter-order {params.filter_order} --max-grid {params.max_grid} "
+        "--out {params.run} --status {output} 2> {log}"
+
+
+rule hard_cases:
+    """One table of the hard cases of both solvers, failures included."""
+    input:
+        table=f"{OUT}/tables/stationary.csv",
+        evolve=f"{OUT}/evolve/fig1.h5",
+        reach=[f"{OUT}/reach/d{fmt(d)}.csv" for d in REACH["deltas"]],
+        evolve_hard=expand(f"{OUT}/evolve/hard/{{case}}.json", case=EVOLVE_HARD_CASES),
+    output:
+        csv=f"{OUT}/tables/hard_cases.csv",
+        md=f"{OUT}/tables/hard_cases.md",
+    log:
+        f"{LOGS}/hard_cases.log",
+    conda:
+        ENV
+    shell:
+        "python benchmarks/hard_cases.py {output.csv} {output.md} {input.table} "
+        "{input.evolve} {input.reach} {input.evolve_hard} 2> {log}"

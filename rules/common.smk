@@ -1,0 +1,57 @@
+# Paths, cases and helpers shared by the rule files.
+#
+# Every output of a configuration lies under its run directory OUT = data/<run>/: states,
+# tables, fit, figures, write-up, benchmarks, timing records (OUT/runtime) and logs.  The
+# configuration is checked before any rule is defined (tether.workflow.check_config: the
+# schema, then the cases); bad input stops the workflow with exit status 2.
+
+import os
+import sys
+
+from tether.workflow import ConfigError, check_config, state_name
+
+# Every rule is single-threaded (threads: 1, and two jobs share the two cores): two jobs
+# with 2 OpenBLAS threads each made a 1056 x 1056 solve 10x slower (BENCHMARKS.md 4d).
+for _blas in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_blas, "1")
+
+try:
+    check_config(config, "config/schema.yaml", workflow.config_settings.overwrite_config)
+except ConfigError as err:
+    sys.stderr.write(f"config error: {err}\n")
+    sys.exit(2)
+
+ENV = "envs/environment.yml"
+OUT = f"data/{config['run']}"
+RUNTIME = f"{OUT}/runtime"
+LOGS = f"{OUT}/logs"
+
+
+def state(delta, bo):
+    """Path of the stationary state at (delta, bo) in this run."""
+    return f"{OUT}/states/{state_name(delta, bo)}.h5"
+
+
+def fmt(x):
+    """Canonical spelling of a parameter in file names (0.93, 304, 1.1)."""
+    return f"{float(x):g}"
+
+
+CHAINS = {fmt(c["delta"]): [fmt(b) for b in c["bo"]] for c in config["chains"]}
+STATES = [state(d, b) for d, bos in CHAINS.items() for b in bos]
+FIG1 = config["fig1"]
+FIGURES = ["fig2_shapes", "fig3_profiles", "fig4_tension", "lambda_sensitivity"] + (
+    ["fig1_dynamics"] if FIG1["enabled"] else []
+)
+BENCH = config["benchmarks"]
+REACH = BENCH.get("reach", {"deltas": [], "bo_max": 1000, "wall_limit": 900})
+EVOLVE_HARD = BENCH.get("evolve_hard", {"cases": []})
+EVOLVE_HARD_CASES = {f"d{fmt(c['delta'])}_bo{fmt(c['bo'])}": c for c in EVOLVE_HARD["cases"]}
+LONG_TIME = BENCH.get("long_time")
+LONG_TIME_CASE = f"d{fmt(LONG_TIME['delta'])}_bo{fmt(LONG_TIME['bo'])}" if LONG_TIME else None
+LONG_TIME_STEADY = state(LONG_TIME["delta"], LONG_TIME["bo"]) if LONG_TIME else []
+
+
+wildcard_constraints:
+    delta=r"[0-9]+(\.[0-9]+)?",
+    bo=r"[0-9]+(\.[0-9]+)?",

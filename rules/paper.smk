@@ -1,0 +1,42 @@
+# The write-up: our results beside the paper's claims, from generated files only.
+
+
+rule paper:
+    """Each reproduced figure beside the claim of the paper it tests, numbers from files."""
+    input:
+        fit=f"{OUT}/fit/lambda.json",
+        table=f"{OUT}/tables/stationary.csv",
+        bie=f"{OUT}/benchmarks/bie_work_precision.csv",
+        steady_wp=f"{OUT}/benchmarks/steady_work_precision.csv",
+        evolve=f"{OUT}/evolve/fig1.h5",
+        evolve_wp=f"{OUT}/benchmarks/evolve_work_precision.csv",
+        figures=expand(f"{OUT}/figures/{{name}}.png", name=FIGURES),
+    output:
+        f"{OUT}/paper/reproduction.md",
+    log:
+        f"{LOGS}/paper.log",
+    conda:
+        ENV
+    shell:
+        "python paper/build.py {output} {input.fit} {input.table} "
+        "{input.bie} {input.steady_wp} {input.evolve} {input.evolve_wp} 2> {log}"
+
+
+rule paper_benchmarks:
+    """The write-up's benchmark part: work-precision and hard cases, from generated files."""
+    input:
+        bie=f"{OUT}/benchmarks/bie_work_precision.csv",
+        steady_wp=f"{OUT}/benchmarks/steady_work_precision.csv",
+        evolve_wp=f"{OUT}/benchmarks/evolve_work_precision.csv",
+        hard=f"{OUT}/tables/hard_cases.md",
+        diagnosis=f"{OUT}/benchmarks/fig1_diagnosis.json",
+        long_time=[f"{OUT}/benchmarks/long_time_comparison.md"] if LONG_TIME else [],
+    output:
+        f"{OUT}/paper/benchmarks.md",
+    log:
+        f"{LOGS}/paper_benchmarks.log",
+    conda:
+        ENV
+    shell:
+        "python paper/build_benchmarks.py {output} {input.bie} {input.steady_wp} "
+        "{input.evolve_wp} {input.hard} {input.diagnosis} {input.long_time} 2> {log}"

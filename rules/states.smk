@@ -1,0 +1,71 @@
+# Stationary states (simulate) and their tables (extract).
+#
+# For each excess area Delta the listed Bond numbers are solved in increasing order, each
+# job seeded by the previous state of its chain, so the DAG follows the branch.
+
+
+def seed_of(wildcards):
+    bos = CHAINS[wildcards.delta]
+    i = bos.index(wildcards.bo)
+    return [] if i == 0 else [state(wildcards.delta, bos[i - 1])]
+
+
+STEADY = config["steady"]
+STEADY_OPTS = (
+    f"--order {STEADY['order']} --mesh-tol {STEADY['mesh_tol']} --tol {STEADY['tol']} "
+    f"--max-panels {STEADY['max_panels']} --bo-step {STEADY['bo_step']}"
+)
+
+
+rule steady_state:
+    """One stationary state, continued from the previous state of its chain."""
+    input:
+        seed=seed_of,
+    output:
+        f"{OUT}/states/d{{delta}}/bo{{bo}}.h5",
+    params:
+        seed=lambda wildcards, input: f"--seed {input.seed}" if input.seed else "",
+        opts=STEADY_OPTS,
+    log:
+        f"{LOGS}/steady/d{{delta}}_bo{{bo}}.log",
+    benchmark:
+        f"{RUNTIME}/steady/d{{delta}}_bo{{bo}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    conda:
+        ENV
+    shell:
+        "tether steady --delta {wildcards.delta} --bo {wildcards.bo} --out {output} "
+        "{params.seed} {params.opts} --threads {threads} 2> {log}"
+
+
+rule stationary_table:
+    """All measurements of all stationary states, one row per state (no timings)."""
+    input:
+        STATES,
+    output:
+        f"{OUT}/tables/stationary.csv",
+    log:
+        f"{LOGS}/stationary_table.log",
+    conda:
+        ENV
+    shell:
+        "python -m tether.tables {output} {input} 2> {log}"
+
+
+rule runtime_table:
+    """Cost of every stationary job (Snakemake benchmark records and solver timings)."""
+    input:
+        STATES,
+    output:
+        f"{RUNTIME}/runtime.csv",
+    params:
+        records=f"{RUNTIME}/steady",
+    log:
+        f"{LOGS}/runtime_table.log",
+    conda:
+        ENV
+    shell:
+        "python -m tether.runtime {output} {params.records} {input} 2> {log}"

@@ -1,0 +1,106 @@
+"""Checks of the workflow's configuration (config/*.yaml), before any rule runs.
+
+The Snakefile calls :func:`check_config` on the merged configuration: first the JSON schema
+(config/schema.yaml: types and keys), then what a schema cannot say: every case is a valid
+(Delta, Bo), a continuation chain is solved in increasing Bo so its Bond numbers must be
+strictly increasing, no state is listed twice, the states the figures need are in the
+chains, and a configuration given on the command line names a run of its own (so that it
+cannot write into the run directory of config/config.yaml).  Every failure is a
+:class:`ConfigError` whose message names the key and the accepted values.
+"""
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+DEFAULT_CONFIG = "config/config.yaml"
+
+
+class ConfigError(ValueError):
+    """A configuration the workflow refuses; the message names the key."""
+
+
+def state_name(delta, bo):
+    """File stem of the state at (delta, bo): d<delta>/bo<bo>, canonical spelling."""
+    return f"d{float(delta):g}/bo{float(bo):g}"
+
+
+def _where(error):
+    return "config" + "".join(f"[{p!r}]" if isinstance(p, str) else f"[{p}]"
+                              for p in error.absolute_path)
+
+
+def check_schema(config, schema_path):
+    schema = yaml.safe_load(Path(schema_path).read_text())
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
+    if errors:
+        raise ConfigError("; ".join(f"{_where(e)}: {e.message}" for e in errors[:5]))
+
+
+def check_chains(config, check_case=None):
+    """Bond numbers strictly increasing per chain, one chain per Delta, valid cases."""
+    seen = {}
+    for i, chain in enumerate(config["chains"]):
+        delta, bos = chain["delta"], chain["bo"]
+        key = f"{float(delta):g}"
+        if key in seen:
+            raise ConfigError(f"config['chains'][{i}]: Delta = {delta} is already the excess "
+                              f"area of chains[{seen[key]}]; list each Delta once (a "
+                              "duplicate state)")
+        seen[key] = i
+        spelled = [f"{float(b):g}" for b in bos]
+        for a, b, sa, sb in zip(bos[:-1], bos[1:], spelled[:-1], spelled[1:]):
+            if sa == sb:
+                raise ConfigError(f"config['chains'][{i}]['bo']: Bo = {b} is listed twice "
+                                  f"for Delta = {delta} (a duplicate state)")
+            if not b > a:
+                raise ConfigError(f"config['chains'][{i}]['bo'] must be strictly increasing "
+                                  f"(a chain is continued in this order); got {bos}")
+        if check_case is not None:
+            for b in bos:
+                try:
+                    check_case(delta, b)
+                except ValueError as exc:
+                    raise ConfigError(f"config['chains'][{i}]: {exc}") from None
+
+
+def _states(config):
+    return {state_name(c["delta"], b) for c in config["chains"] for b in c["bo"]}
+
+
+def check_figure_states(config):
+    """The states of Figs. 1-3 must be computed by some chain."""
+    have = _states(config)
+    need = [("fig2", config["fig2"]["delta"], b) for b in config["fig2"]["bo"]]
+    need.append(("fig3.top", config["fig3"]["top"]["delta"], config["fig3"]["top"]["bo"]))
+    need += [("fig3.bottom", d, config["fig3"]["bottom"]["bo"])
+             for d in config["fig3"]["bottom"]["delta"]]
+    if config["fig1"]["enabled"]:
+        need.append(("fig1", config["fig1"]["delta"], config["fig1"]["bo"]))
+    for key, d, b in need:
+        if state_name(d, b) not in have:
+            raise ConfigError(f"config[{key!r}] needs the state (Delta, Bo) = ({d:g}, {b:g}), "
+                              "which no chain in config['chains'] lists")
+
+
+def check_run_name(config, overrides, default_config=DEFAULT_CONFIG):
+    """A configuration from the command line must name its own run."""
+    if not overrides:
+        return
+    default_run = yaml.safe_load(Path(default_config).read_text()).get("run")
+    if "run" not in overrides or overrides["run"] == default_run:
+        raise ConfigError(
+            f"config['run']: a configuration given on the command line (--configfile or "
+            f"--config) must set its own run name, different from {default_run!r}, so that "
+            f"it cannot write into data/{default_run}/ (the run of {default_config}); "
+            f"got {overrides.get('run')!r}")
+
+
+def check_config(config, schema_path, overrides=None, check_case=None,
+                 default_config=DEFAULT_CONFIG):
+    """Raise :class:`ConfigError` unless the merged ``config`` is one the workflow runs."""
+    check_schema(config, schema_path)
+    check_chains(config, check_case)
+    check_figure_states(config)
+    check_run_name(config, overrides, default_config)
