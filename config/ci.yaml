@@ -38,10 +38,12 @@ fig3:
 fit:
   min_aspect_ratio: 5
   bootstrap: 500
-  # |lambda_CI - 0.684| must stay below this, and |lambda_CI - lambda_full| below
-  # full_run_tolerance (justification: README, "lambda in CI")
-  lambda_tolerance: 0.15
-  full_run_tolerance: 0.05
+  # |lambda_CI - 0.684| <= lambda_tolerance and |lambda_CI - lambda_full| <=
+  # full_run_tolerance, lambda_full from data/full/fit/lambda.json (justified in
+  # docs/lambda.md, "lambda in CI": the full sweep's 95 % half-width and the measured offset
+  # of this subsample)
+  lambda_tolerance: 0.03
+  full_run_tolerance: 0.01
 
 benchmarks:
   bie: {repeats: 1, quick: true}
