@@ -21,7 +21,8 @@ except ConfigError as err:
     sys.stderr.write(f"config error: {err}\n")
     sys.exit(2)
 
-ENV = "envs/environment.yml"
+# conda: paths in a rule file are relative to that file
+ENV = "../envs/environment.yml"
 OUT = f"data/{config['run']}"
 RUNTIME = f"{OUT}/runtime"
 LOGS = f"{OUT}/logs"
