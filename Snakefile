@@ -19,6 +19,13 @@ configfile: "config/config.yaml"
 
 
 include: "rules/common.smk"
+
+
+wildcard_constraints:
+    delta=r"[0-9]+(\.[0-9]+)?",
+    bo=r"[0-9]+(\.[0-9]+)?",
+
+
 include: "rules/states.smk"
 include: "rules/fit.smk"
 include: "rules/dynamics.smk"

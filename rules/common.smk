@@ -2,7 +2,7 @@
 #
 # Every output of a configuration lies under its run directory OUT = data/<run>/: states,
 # tables, fit, figures, write-up, benchmarks, timing records (OUT/runtime) and logs.  The
-# configuration is checked before any rule is defined (tether.workflow.check_config: the
+# configuration is checked first (by tether.workflow.check_config, against the
 # schema, then the cases); bad input stops the workflow with exit status 2.
 
 import os
@@ -10,7 +10,7 @@ import sys
 
 from tether.workflow import ConfigError, check_config, state_name
 
-# Every rule is single-threaded (threads: 1, and two jobs share the two cores): two jobs
+# Every job is single-threaded (one thread each, two jobs share the two cores): two jobs
 # with 2 OpenBLAS threads each made a 1056 x 1056 solve 10x slower (BENCHMARKS.md 4d).
 for _blas in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_blas, "1")
@@ -53,6 +53,9 @@ LONG_TIME_CASE = f"d{fmt(LONG_TIME['delta'])}_bo{fmt(LONG_TIME['bo'])}" if LONG_
 LONG_TIME_STEADY = state(LONG_TIME["delta"], LONG_TIME["bo"]) if LONG_TIME else []
 
 
-wildcard_constraints:
-    delta=r"[0-9]+(\.[0-9]+)?",
-    bo=r"[0-9]+(\.[0-9]+)?",
+def seed_of(wildcards):
+    """The previous state of the chain of (delta, bo), none for the first."""
+    bos = CHAINS[wildcards.delta]
+    i = bos.index(wildcards.bo)
+    return [] if i == 0 else [state(wildcards.delta, bos[i - 1])]
+

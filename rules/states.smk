@@ -4,12 +4,6 @@
 # job seeded by the previous state of its chain, so the DAG follows the branch.
 
 
-def seed_of(wildcards):
-    bos = CHAINS[wildcards.delta]
-    i = bos.index(wildcards.bo)
-    return [] if i == 0 else [state(wildcards.delta, bos[i - 1])]
-
-
 STEADY = config["steady"]
 STEADY_OPTS = (
     f"--order {STEADY['order']} --mesh-tol {STEADY['mesh_tol']} --tol {STEADY['tol']} "
