@@ -312,7 +312,7 @@ rule stationary_table:
     conda:
         ENV
     shell:
-        "python -m tether.tables {output} {input} 2> {log}"
+        "python -m tether.analysis.tables {output} {input} 2> {log}"
 
 
 rule runtime_table:
@@ -328,7 +328,7 @@ rule runtime_table:
     conda:
         ENV
     shell:
-        "python -m tether.runtime {output} {params.runtime}/steady {input} 2> {log}"
+        "python -m tether.analysis.runtime {output} {params.runtime}/steady {input} 2> {log}"
 
 
 rule fit_lambda:
@@ -346,7 +346,7 @@ rule fit_lambda:
     conda:
         ENV
     shell:
-        "python -m tether.fit {input} {output.json} {output.tex} --min-aspect "
+        "python -m tether.analysis.fit {input} {output.json} {output.tex} --min-aspect "
         "{params.min_aspect} --boot {params.boot} > {log} 2>&1"
 
 

@@ -24,10 +24,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from tether import code_version  # noqa: E402
-from tether.exact import ellipsoid_traction, spheroid_drag  # noqa: E402
-from tether.rigid import rigid_traction  # noqa: E402
-from tether.shapes import sphere, spheroid  # noqa: E402
-from tether.single_layer import single_layer_matrix  # noqa: E402
+from tether.bie.exact import ellipsoid_traction, spheroid_drag  # noqa: E402
+from tether.bie.rigid import rigid_traction  # noqa: E402
+from tether.surface.shapes import sphere, spheroid  # noqa: E402
+from tether.bie.single_layer import single_layer_matrix  # noqa: E402
 
 VARIANTS = {
     "graded n=16": dict(n=16, grade=True, panels=(2, 3, 4, 6, 8, 12, 16, 24, 32)),

@@ -33,9 +33,9 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from tether import code_version  # noqa: E402
-from tether import evolve_spectral as es  # noqa: E402
-from tether.evolve import EvolveSettings, evolve  # noqa: E402
-from tether.tables import write_csv  # noqa: E402
+from tether.evolve import spectral as es  # noqa: E402
+from tether.evolve.stepper import EvolveSettings, evolve  # noqa: E402
+from tether.analysis.tables import write_csv  # noqa: E402
 
 DELTA, BOND, T_END = 0.97, 490.0, 0.05
 TOLS = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7)

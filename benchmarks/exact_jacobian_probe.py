@@ -49,8 +49,8 @@ import scipy.sparse.linalg as spla  # noqa: E402
 
 from slow_manifold_step import grid_velocity, kernel_derivative, log  # noqa: E402
 from tether import code_version  # noqa: E402
-from tether import evolve as ev_mod  # noqa: E402
-from tether import evolve_spectral as es  # noqa: E402
+from tether.evolve import stepper as ev_mod  # noqa: E402
+from tether.evolve import spectral as es  # noqa: E402
 from tether.atomic import atomic_output  # noqa: E402
 
 ROS_STEPS = (1.5e-3, 6e-3, 2e-2, 5e-2, 1e-1, 3e-1)

@@ -31,16 +31,16 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tether import code_version  # noqa: E402
-from tether import evolve_spectral as es  # noqa: E402
-from tether import shape_equation as se  # noqa: E402
-from tether import steady  # noqa: E402
+from tether.evolve import spectral as es  # noqa: E402
+from tether.steady import shape_equation as se  # noqa: E402
+from tether.steady import solve as steady  # noqa: E402
 from tether.atomic import atomic_output  # noqa: E402
-from tether.collocation import Layout, Mesh, integration_matrix  # noqa: E402
-from tether.evolve import (EvolveSettings, Evolver, Frame, initial_state,  # noqa: E402
+from tether.steady.collocation import Layout, Mesh, integration_matrix  # noqa: E402
+from tether.evolve.stepper import (EvolveSettings, Evolver, Frame, initial_state,  # noqa: E402
                            measurements, read_record)
-from tether.io import read_attrs  # noqa: E402
-from tether.quadrature import differentiation_matrix, gauss_legendre  # noqa: E402
-from tether.single_layer import single_layer_matrix  # noqa: E402
+from tether.steady.files import read_attrs  # noqa: E402
+from tether.bie.quadrature import differentiation_matrix, gauss_legendre  # noqa: E402
+from tether.bie.single_layer import single_layer_matrix  # noqa: E402
 
 
 def log(msg):

@@ -5,7 +5,7 @@ Usage: python benchmarks/long_time_comparison.py --evolve RUN.h5 --steady STATE.
 
 RUN.h5 is a `tether evolve` run from the prolate spheroid to stationarity; STATE.h5 is the
 `tether steady` state at the same (Delta, Bo).  Both files carry the measurements of
-tether.measure under the same attribute names.  Compared, as relative differences, against
+tether.analysis.measure under the same attribute names.  Compared, as relative differences, against
 the issue's targets:
 
     velocity U            1e-4
@@ -34,10 +34,10 @@ import sys
 import numpy as np
 
 from tether import code_version
-from tether import evolve_spectral as es
+from tether.evolve import spectral as es
 from tether.atomic import atomic_output
-from tether.evolve import EvolveSettings, Frame, initial_state, read_record
-from tether.io import read_attrs
+from tether.evolve.stepper import EvolveSettings, Frame, initial_state, read_record
+from tether.steady.files import read_attrs
 
 TARGETS = {"velocity": 1e-4, "tether_radius": 1e-3, "tether_length": 1e-3,
            "daughter_radius": 1e-3}

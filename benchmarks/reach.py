@@ -19,8 +19,8 @@ from pathlib import Path  # noqa: E402
 
 import pandas as pd  # noqa: E402
 
-from tether.measure import measure, profile_from_state  # noqa: E402
-from tether.steady import (ConvergenceError, ResolutionError, SteadySettings,  # noqa: E402
+from tether.analysis.measure import measure, profile_from_state  # noqa: E402
+from tether.steady.solve import (ConvergenceError, ResolutionError, SteadySettings,  # noqa: E402
                            _predict, solve_state)
 
 KEEP = ("has_tether", "tether_radius", "tether_length", "daughter_radius",

@@ -38,10 +38,10 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tether import code_version  # noqa: E402
-from tether import evolve as ev_mod  # noqa: E402
-from tether import evolve_spectral as es  # noqa: E402
+from tether.evolve import stepper as ev_mod  # noqa: E402
+from tether.evolve import spectral as es  # noqa: E402
 from tether.atomic import atomic_output  # noqa: E402
-from tether.single_layer import single_layer_matrix  # noqa: E402
+from tether.bie.single_layer import single_layer_matrix  # noqa: E402
 
 STEPS = (7.5e-4, 1.5e-3, 3e-3, 6e-3, 1e-2, 3e-2, 1e-1)
 

@@ -5,8 +5,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from tether.cli import main
-from tether.exact import spheroid_drag
+from tether.cli.main import main
+from tether.bie.exact import spheroid_drag
 
 
 def test_drag_json(capsys):

@@ -1,4 +1,4 @@
-"""Gauss-Legendre collocation of first-order BVPs (tether.collocation).
+"""Gauss-Legendre collocation of first-order BVPs (tether.steady.collocation).
 
 The integration matrix is exact on polynomials; a linear BVP with an unknown parameter and a
 closed-form solution converges at the Gauss orders (2n at panel ends and for the parameter,
@@ -10,9 +10,9 @@ import pytest
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from tether.collocation import (Layout, Mesh, collocation_jacobian, collocation_residual,
+from tether.steady.collocation import (Layout, Mesh, collocation_jacobian, collocation_residual,
                                 integration_matrix)
-from tether.quadrature import gauss_legendre
+from tether.bie.quadrature import gauss_legendre
 
 from conftest import observed_order
 

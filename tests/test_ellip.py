@@ -3,7 +3,7 @@ import mpmath as mp
 import numpy as np
 from scipy.special import ellipe as sp_ellipe, ellipk as sp_ellipk, ellipkm1
 
-from tether.ellip import ellipe, ellipe_m1, ellipk, ellipk_m1, ellip_split
+from tether.bie.ellip import ellipe, ellipe_m1, ellipk, ellipk_m1, ellip_split
 
 
 def test_against_scipy_on_whole_range():

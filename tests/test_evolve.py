@@ -8,16 +8,16 @@ import h5py
 import numpy as np
 import pytest
 
-from tether import evolve_spectral as es
-from tether.evolve import EvolveSettings, evolve, prolate_grid
-from tether.io import read_attrs
+from tether.evolve import spectral as es
+from tether.evolve.stepper import EvolveSettings, evolve, prolate_grid
+from tether.steady.files import read_attrs
 
 from conftest import observed_order
 
 
 # ---------------------------------------------------------------------------- spectral core
 def test_spectral_force_of_spheroid_matches_panel_membrane_force():
-    from tether.membrane import traction_jump
+    from tether.surface.membrane import traction_jump
     # both are spectral; they differ by rounding amplified in the 4th derivative near the
     # poles (~ eps N^4: 3e-7 relative here), not by truncation
     B = es.basis(64)
@@ -62,7 +62,7 @@ def test_sphere_settles_like_a_rigid_sphere_without_deforming():
 
 
 def test_stationarity_needs_both_a_rigid_velocity_and_a_slow_shape_change():
-    from tether.evolve import Evolver, initial_state
+    from tether.evolve.stepper import Evolver, initial_state
     s = EvolveSettings(N=32, stat_tol=1e-6, stat_rate=1e-3)
     ev = Evolver(0.93, 100.0, initial_state(0.93, "prolate", s), s)
     rigid = dict(velocity=-50.0, rigid_residual=1e-5, shape_rate=1e-4)
@@ -76,7 +76,7 @@ def test_stationarity_needs_both_a_rigid_velocity_and_a_slow_shape_change():
 
 
 def test_shape_rate_is_the_normal_velocity_times_the_larger_curvature():
-    from tether.evolve import Frame
+    from tether.evolve.stepper import Frame
     N = 64
     B = es.basis(N)
     r, z = prolate_grid(0.93, N)
@@ -141,8 +141,8 @@ def test_filter_order_changes_no_physics_away_from_fig1():
 
 @pytest.mark.slow
 def test_bo0_relaxation_reaches_the_helfrich_state():
-    from tether.membrane import bending_energy
-    from tether.steady import solve_state
+    from tether.surface.membrane import bending_energy
+    from tether.steady.solve import solve_state
     st = solve_state(0.93, 0.0)
     s = EvolveSettings(N=48, dt0=1e-4, tol=3e-6, stat_tol=1e-5, adapt_N=False)
     rec, ev = evolve(0.93, 0.0, "prolate", settings=s, snapshot_times=[])
@@ -158,7 +158,7 @@ def test_bo0_relaxation_reaches_the_helfrich_state():
 
 @pytest.mark.slow
 def test_long_time_limit_matches_the_stationary_solver():
-    from tether.steady import solve_state
+    from tether.steady.solve import solve_state
     bo = 50.0
     st = solve_state(0.93, bo)
     s = EvolveSettings(N=64, dt0=1e-5, tol=3e-6, stat_tol=1e-5)
@@ -172,7 +172,7 @@ def test_long_time_limit_matches_the_stationary_solver():
 
 # ---------------------------------------------------------------------------- command line
 def _cli(*args, **kw):
-    return subprocess.run([sys.executable, "-m", "tether.cli_evolve", "evolve", *args],
+    return subprocess.run([sys.executable, "-m", "tether.cli", "evolve", *args],
                           capture_output=True, text=True, **kw)
 
 
@@ -195,7 +195,7 @@ def test_bad_input_names_the_parameter(tmp_path):
 
 
 def test_cli_output_and_resume(tmp_path):
-    from tether.cli_evolve import main
+    from tether.cli.main import main
     common = ["evolve", "--delta", "0.93", "--bo", "20", "--t-end", "0.004", "--grid", "48",
               "--quiet", "--snapshots", "0,0.002,0.004"]
     full = tmp_path / "full.h5"

@@ -3,7 +3,7 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-from tether.exact import sphere_flow, spheroid_drag
+from tether.bie.exact import sphere_flow, spheroid_drag
 
 
 def test_spheroid_drag_against_high_precision():

@@ -1,14 +1,14 @@
-"""HDF5 files of stationary states (tether.io): exact round trip, layout, atomic writes."""
+"""HDF5 files of stationary states (tether.steady.files): exact round trip, layout, atomic writes."""
 import json
 
 import h5py
 import numpy as np
 import pytest
 
-from tether import io
-from tether import shape_equation as se
-from tether.measure import measure, profile_from_state
-from tether.steady import SteadySettings, solve_state
+from tether.steady import files as io
+from tether.steady import shape_equation as se
+from tether.analysis.measure import measure, profile_from_state
+from tether.steady.solve import SteadySettings, solve_state
 
 # the root attributes promised by io.py's docstring (and the issue's interface)
 ROOT_ATTRS = ("delta", "bo", "velocity", "tether_radius", "tether_length", "mother_radius",

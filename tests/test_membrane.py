@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from tether import membrane
-from tether.meridian import Meridian
-from tether.quadrature import gauss_legendre
-from tether.shapes import graded_breaks, sphere, spheroid
+from tether.surface import membrane
+from tether.surface.meridian import Meridian
+from tether.bie.quadrature import gauss_legendre
+from tether.surface.shapes import graded_breaks, sphere, spheroid
 
 from conftest import observed_order
 

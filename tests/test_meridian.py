@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from tether.meridian import Meridian, MeridianError
-from tether.shapes import sphere, spheroid
+from tether.surface.meridian import Meridian, MeridianError
+from tether.surface.shapes import sphere, spheroid
 
 from conftest import observed_order
 

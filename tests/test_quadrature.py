@@ -3,7 +3,7 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-from tether.quadrature import differentiation_matrix, gauss_legendre, legendre_coefficients, \
+from tether.bie.quadrature import differentiation_matrix, gauss_legendre, legendre_coefficients, \
     log_endpoint_weights
 
 

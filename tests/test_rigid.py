@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from tether.exact import ellipsoid_traction, spheroid_drag
-from tether.rigid import rigid_traction
-from tether.shapes import sphere, spheroid
+from tether.bie.exact import ellipsoid_traction, spheroid_drag
+from tether.bie.rigid import rigid_traction
+from tether.surface.shapes import sphere, spheroid
 
 from conftest import observed_order
 

@@ -8,7 +8,7 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-from tether.ring_kernel import M_SERIES, ring_kernel, ring_kernel_split
+from tether.bie.ring_kernel import M_SERIES, ring_kernel, ring_kernel_split
 
 
 def closed_mp(r0, z0, r, z):

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from tether.exact import ellipsoid_traction, hadamard_velocity, sphere_flow, spheroid_drag
-from tether.shapes import sphere, spheroid
-from tether.single_layer import far_factor, single_layer_matrix, single_layer_velocity
+from tether.bie.exact import ellipsoid_traction, hadamard_velocity, sphere_flow, spheroid_drag
+from tether.surface.shapes import sphere, spheroid
+from tether.bie.single_layer import far_factor, single_layer_matrix, single_layer_velocity
 
 from conftest import observed_order
 

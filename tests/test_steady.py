@@ -10,11 +10,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tether import io, membrane, steady
-from tether import shape_equation as se
-from tether.measure import measure, profile_from_state
-from tether.meridian import Meridian
-from tether.shapes import spheroid
+from tether.steady import files as io
+from tether.steady import solve as steady
+from tether.surface import membrane
+from tether.steady import shape_equation as se
+from tether.analysis.measure import measure, profile_from_state
+from tether.surface.meridian import Meridian
+from tether.surface.shapes import spheroid
 
 from conftest import observed_order
 
@@ -74,7 +76,7 @@ def test_bo_zero_is_a_helfrich_equilibrium(helfrich):
     from_nodes = Meridian.from_nodes(mer.r, mer.z)
     assert abs(from_nodes.area() / st.area - 1) < 1e-12
     assert abs(from_nodes.volume() / steady.VOLUME - 1) < 1e-12
-    # the shape equation, rebuilt from r, z by tether.membrane: -f_n = c (U = Bo = 0);
+    # the shape equation, rebuilt from r, z by tether.surface.membrane: -f_n = c (U = Bo = 0);
     # measured max |f_n + c| = 2.7e-8 against |c| = 10.2
     f_n, f_tau = membrane.membrane_force(mer, g)
     assert np.max(np.abs(f_n + st.pressure)) < 1e-6 * abs(st.pressure)
@@ -100,7 +102,7 @@ def test_force_balance_and_independent_residual(bo100):
     assert info["force_balance_error"] < 1e-10
     V = st.meridian().volume()
     assert abs(st.velocity - (-100.0 * V / st.drag)) < 1e-10 * abs(st.velocity)
-    # single layer applied to Df rebuilt by tether.membrane gives U e_z on S: measured 3.3e-9
+    # single layer applied to Df rebuilt by tether.surface.membrane gives U e_z on S: measured 3.3e-9
     assert info["residual"] < 1e-7
     assert info["area_rel_error"] < 1e-12 and info["volume_rel_error"] < 1e-12
     assert info["outer_iterations"] == len(info["history"])

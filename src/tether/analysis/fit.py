@@ -23,7 +23,7 @@ from itertools import product
 import numpy as np
 import pandas as pd
 
-from .atomic import atomic_output
+from ..atomic import atomic_output
 
 LENGTHS = ("tether_length", "tether_length_arc", "tether_length_sphere", "tether_length_2r")
 DAUGHTERS = ("daughter_radius", "daughter_radius_pole")

@@ -140,7 +140,7 @@ def measure(profile):
 
 def profile_from_state(state):
     """Profile of a :class:`~tether.steady.SteadyState` (panel polynomials of its nodes)."""
-    from . import shape_equation as se
+    from ..steady import shape_equation as se
 
     mesh = state.mesh
     nodes = state.nodes

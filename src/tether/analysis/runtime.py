@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .io import read_attrs
+from ..steady.files import read_attrs
 from .tables import write_csv
 
 

@@ -10,8 +10,8 @@ import sys
 import numpy as np
 import pandas as pd
 
-from .atomic import atomic_output
-from .io import read_attrs
+from ..atomic import atomic_output
+from ..steady.files import read_attrs
 
 
 def build_table(paths):

@@ -15,7 +15,7 @@ Dimensionless throughout; ``m`` is the parameter (not the modulus k, m = k^2).
 """
 import numpy as np
 
-from ._jit import jit
+from .jit import jit
 
 _PK = np.array([
     1.37982864606273237150e-4, 2.28025724005875567385e-3, 7.97404013220415179367e-3,

@@ -11,6 +11,8 @@
 * Hadamard-Rybczynski drop with equal viscosities: U = -(4/15) Bo and surface velocity
   u.n = U cos(theta), u.tau = (3/4) U sin(theta) (tau from the bottom to the top pole).
 """
+from math import comb
+
 import numpy as np
 
 
@@ -33,7 +35,6 @@ def spheroid_drag(axial, equatorial):
     e = np.sqrt(e2)
     if e < 0.05:
         # same limit 6 pi b; expand e sqrt(1-e^2) - (1-2e^2) arcsin(e) = (4/3) e^3 + ...
-        from math import comb
         # series of e sqrt(1-e^2) - (1-2e^2) asin(e) in odd powers, computed numerically
         ks = np.arange(0, 25)
         asin_c = np.array([comb(2 * k, k) / (4.0 ** k * (2 * k + 1)) for k in ks])  # e^{2k+1}

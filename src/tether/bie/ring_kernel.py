@@ -39,7 +39,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from ._jit import jit
+from .jit import jit
 from .ellip import ellip_split
 
 #: below this parameter m the Taylor series is used (24 terms reach 1e-17 relative)

@@ -34,8 +34,8 @@ Targets on the axis (r0 = 0) use the exact m = 0 limit of the kernel (series bra
 import numpy as np
 from numba import prange
 
-from ._jit import jit
-from .numba_parallel import pjit
+from .jit import jit
+from .jit import pjit
 from .quadrature import barycentric_weights, differentiation_matrix, gauss_legendre, \
     log_endpoint_weights
 from .ring_kernel import ring_kernel, ring_kernel_split

@@ -34,7 +34,7 @@ from pathlib import Path
 
 
 # the argument validators are shared with the other subcommands
-from .cli import THREADS_HELP, _int_at_least, _number, add_case_arguments  # noqa: E402
+from .main import THREADS_HELP, _int_at_least, _number, add_case_arguments  # noqa: E402
 
 
 def _times(text):
@@ -104,10 +104,10 @@ def add_evolve_parser(subparsers):
 def cmd_evolve(args):
     import numpy as np
 
-    from .evolve import (EvolveError, EvolveSettings, RunRecord, HISTORY,
+    from ..evolve.stepper import (EvolveError, EvolveSettings, RunRecord, HISTORY,
                          default_snapshot_times, initial_state, read_record, run,
                          write_record)
-    from .io import read_attrs
+    from ..steady.files import read_attrs
 
     if args.threads is not None:
         import numba

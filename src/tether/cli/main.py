@@ -22,7 +22,7 @@ import math
 import sys
 import time
 
-from . import __version__
+from .. import __version__
 
 
 class InputError(ValueError):
@@ -89,9 +89,9 @@ def _set_threads(threads):
 
 
 def cmd_drag(args):
-    from .exact import spheroid_drag
-    from .rigid import rigid_traction
-    from .shapes import sphere, spheroid
+    from ..bie.exact import spheroid_drag
+    from ..bie.rigid import rigid_traction
+    from ..surface.shapes import sphere, spheroid
 
     _set_threads(args.threads)
     t0 = time.perf_counter()
@@ -138,9 +138,9 @@ def _number(name, low=None, strict=False):
 def cmd_steady(args):
     import logging
 
-    from .io import read_state, write_state
-    from .measure import measure, profile_from_state
-    from .steady import ConvergenceError, ResolutionError, SteadySettings, continuation
+    from ..steady.files import read_state, write_state
+    from ..analysis.measure import measure, profile_from_state
+    from ..steady.solve import ConvergenceError, ResolutionError, SteadySettings, continuation
 
     _set_threads(args.threads)
     settings = SteadySettings(n=args.order, mesh_tol=args.mesh_tol, tol=args.tol,
@@ -229,7 +229,7 @@ def build_parser():
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=cmd_steady)
 
-    from .cli_evolve import add_evolve_parser
+    from .evolve import add_evolve_parser
     add_evolve_parser(sub)
     return parser
 

@@ -45,8 +45,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .meridian import Meridian
-from .quadrature import gauss_legendre, interpolation_matrix
+from ..surface.meridian import Meridian
+from ..bie.quadrature import gauss_legendre, interpolation_matrix
 
 
 # ---------------------------------------------------------------------------- basis

@@ -72,10 +72,10 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import scipy.linalg
 
-from . import evolve_spectral as es
-from .atomic import atomic_output
-from .meridian import MeridianError
-from .single_layer import single_layer_matrix
+from . import spectral as es
+from ..atomic import atomic_output
+from ..surface.meridian import MeridianError
+from ..bie.single_layer import single_layer_matrix
 
 log = logging.getLogger("tether.evolve")
 
@@ -180,7 +180,7 @@ class Frame:
         div = float(np.max(np.abs(self.Div @ self.u)))
         # independent check between the grid nodes: div_s of the single-layer velocity at
         # the Gauss-Legendre nodes (per-panel spectral derivative, no grid interpolation)
-        from .quadrature import differentiation_matrix
+        from ..bie.quadrature import differentiation_matrix
         D = differentiation_matrix(B.n)
         ur_gl, uz_gl = ugl[:M].reshape(mer.r.shape), ugl[M:].reshape(mer.r.shape)
         tr, tz = mer.tangent
@@ -232,7 +232,7 @@ class Frame:
 
 
 def gl_w(B):
-    from .quadrature import gauss_legendre
+    from ..bie.quadrature import gauss_legendre
     return np.tile(gauss_legendre(B.n)[1], B.P)
 
 
@@ -262,7 +262,7 @@ class EvolveState:
 
 def prolate_grid(delta, N, settings=None):
     """Grid values of the prolate spheroid with A = 4 pi + delta, V = 4 pi / 3."""
-    from .steady import prolate_axes
+    from ..steady.solve import prolate_axes
     a, b = prolate_axes(4.0 * np.pi + delta)
     settings = settings or EvolveSettings()
     B = es.basis(N, settings.q, settings.n)
@@ -502,7 +502,7 @@ def default_snapshot_times(t_end):
 
 def measurements(ev):
     """tether.measure quantities of the current state."""
-    from .measure import Profile, measure
+    from ..analysis.measure import Profile, measure
     st = ev.state
     fr = ev._frame()
     prof = es.SpectralProfile(fr.B, st.r, st.z, fr.gamma)
@@ -631,8 +631,8 @@ def shape_from_file(path, N, settings):
             g = f["state"]
             r, z = g["r"][()], g["z"][()]
             return r, z
-    from .io import read_state
-    from .measure import profile_from_state
+    from ..steady.files import read_state
+    from ..analysis.measure import profile_from_state
     st = read_state(path)
     prof = profile_from_state(st)
     B = es.basis(N, settings.q, settings.n)
@@ -643,7 +643,7 @@ def shape_from_file(path, N, settings):
 def write_record(path, record, ev=None, final=True, extra=None):
     """Write the run atomically (:func:`tether.atomic.atomic_output`)."""
     import h5py
-    from .version import code_version
+    from ..version import code_version
 
     st = record.state
     attrs = dict(format=FORMAT, delta=record.delta, bo=record.bond, initial=record.initial,

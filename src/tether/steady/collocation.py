@@ -22,7 +22,7 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
-from .quadrature import _legendre_table, gauss_legendre, interpolation_matrix
+from ..bie.quadrature import _legendre_table, gauss_legendre, interpolation_matrix
 
 
 @lru_cache(maxsize=None)

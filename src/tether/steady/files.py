@@ -26,8 +26,8 @@ import h5py
 import numpy as np
 
 from . import shape_equation as se
-from .atomic import atomic_output
-from .version import code_version
+from ..atomic import atomic_output
+from ..version import code_version
 
 FORMAT = "tether-steady-1"
 
@@ -106,7 +106,7 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
 
 def read_state(path):
     """The :class:`~tether.steady.SteadyState` stored in a ``tether steady`` file."""
-    from .steady import SteadyState
+    from .solve import SteadyState
 
     try:
         f = h5py.File(path, "r")

@@ -47,10 +47,10 @@ from scipy.optimize import brentq
 
 from . import shape_equation as se
 from .collocation import Layout, Mesh, collocation_jacobian, collocation_residual
-from .membrane import traction_jump
-from .meridian import Meridian
-from .quadrature import legendre_coefficients
-from .rigid import ResistanceOperator, rigid_traction
+from ..surface.membrane import traction_jump
+from ..surface.meridian import Meridian
+from ..bie.quadrature import legendre_coefficients
+from ..bie.rigid import ResistanceOperator, rigid_traction
 
 log = logging.getLogger("tether.steady")
 

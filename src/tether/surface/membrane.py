@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quadrature import differentiation_matrix, gauss_legendre
+from ..bie.quadrature import differentiation_matrix, gauss_legendre
 
 
 @dataclass

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quadrature import differentiation_matrix, gauss_legendre, interpolation_matrix
+from ..bie.quadrature import differentiation_matrix, gauss_legendre, interpolation_matrix
 
 
 class MeridianError(ValueError):
