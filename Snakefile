@@ -470,7 +470,7 @@ rule fig1_diagnosis:
     conda:
         ENV
     shell:
-        "python benchmarks/fig1_diagnosis.py --evolve {input.evolve} --steady {input.steady} "
+        "python studies/fig1_diagnosis.py --evolve {input.evolve} --steady {input.steady} "
         "--continued {input.continued} --out {output} 2> {log}"
 
 
@@ -489,7 +489,7 @@ rule slow_manifold_step:
     conda:
         ENV
     shell:
-        "python benchmarks/slow_manifold_step.py --evolve {input} --kernel-derivative "
+        "python studies/slow_manifold_step.py --evolve {input} --kernel-derivative "
         "--out {output} 2> {log}"
 
 
@@ -509,7 +509,7 @@ rule exact_jacobian_probe:
     conda:
         ENV
     shell:
-        "python benchmarks/exact_jacobian_probe.py --evolve {input} --out {output} 2> {log}"
+        "python studies/exact_jacobian_probe.py --evolve {input} --out {output} 2> {log}"
 
 
 rule evolve_long_time:
@@ -548,7 +548,7 @@ rule long_time_comparison:
     conda:
         ENV
     shell:
-        "python benchmarks/long_time_comparison.py --evolve {input.evolve} "
+        "python studies/long_time_comparison.py --evolve {input.evolve} "
         "--steady {input.steady} --out {output.json} --md {output.md} 2> {log}"
 
 

@@ -33,9 +33,11 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from tether import code_version  # noqa: E402
-from tether.evolve import spectral as es  # noqa: E402
-from tether.evolve.stepper import EvolveSettings, evolve  # noqa: E402
 from tether.analysis.tables import write_csv  # noqa: E402
+from tether.evolve.profiles import SpectralProfile  # noqa: E402
+from tether.evolve.run import evolve  # noqa: E402
+from tether.evolve.settings import EvolveSettings  # noqa: E402
+from tether.evolve.spectral import basis  # noqa: E402
 
 DELTA, BOND, T_END = 0.97, 490.0, 0.05
 TOLS = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7)
@@ -49,8 +51,8 @@ SAMPLES = 2001
 def final_shape(rec, ev):
     """(r, z) at SAMPLES equal arclength fractions, z relative to the centroid."""
     st = ev.state
-    B = es.basis(len(st.r), rec.settings.q, rec.settings.n)
-    prof = es.SpectralProfile(B, st.r, st.z, np.zeros(len(st.r)))
+    B = basis(len(st.r), rec.settings.q, rec.settings.n)
+    prof = SpectralProfile(B, st.r, st.z, np.zeros(len(st.r)))
     s = np.linspace(0.0, prof.length, SAMPLES)
     t = prof.theta_of_s(s)
     return prof.r_theta(t), prof.z_theta(t)

@@ -20,8 +20,9 @@ from pathlib import Path  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.steady.solve import (ConvergenceError, ResolutionError, SteadySettings,  # noqa: E402
-                           _predict, solve_state)
+from tether.steady.continuation import predict  # noqa: E402
+from tether.steady.solve import solve_state  # noqa: E402
+from tether.steady.state import ConvergenceError, ResolutionError, SteadySettings  # noqa: E402
 
 KEEP = ("has_tether", "tether_radius", "tether_length", "daughter_radius",
         "junction_tension", "daughter_tension", "mother_radius", "aspect_ratio",
@@ -44,7 +45,7 @@ def run(delta, bo_max, step=20.0, min_step=0.25, max_step=40.0, settings=None,
         target = min(bo_max, bo + step)
         t0 = time.perf_counter()
         try:
-            new = solve_state(delta, target, seed=_predict(state, prev, "bond", target),
+            new = solve_state(delta, target, seed=predict(state, prev, "bond", target),
                               settings=settings)
         except (ConvergenceError, ResolutionError) as exc:
             rows.append(dict(delta=delta, bo=target, converged=False, reason=str(exc)[:200],

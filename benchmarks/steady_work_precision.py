@@ -27,7 +27,9 @@ import pandas as pd  # noqa: E402
 
 from tether import code_version  # noqa: E402
 from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.steady.solve import SteadySettings, continuation, solve_state  # noqa: E402
+from tether.steady.continuation import continuation  # noqa: E402
+from tether.steady.solve import solve_state  # noqa: E402
+from tether.steady.state import SteadySettings  # noqa: E402
 
 CASES = {"pear (0.93, 59)": (0.93, 59.0, 10.0),
          "tether (0.93, 304)": (0.93, 304.0, 10.0),

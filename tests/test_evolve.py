@@ -8,23 +8,30 @@ import h5py
 import numpy as np
 import pytest
 
-from tether.evolve import spectral as es
-from tether.evolve.stepper import EvolveSettings, evolve, prolate_grid
+from tether.cli.main import main
+from tether.evolve import mechanics as mech
+from tether.evolve.frame import Frame
+from tether.evolve.initial import initial_state, prolate_grid
+from tether.evolve.run import evolve
+from tether.evolve.settings import EvolveSettings
+from tether.evolve.spectral import basis
+from tether.evolve.stepper import Evolver
 from tether.steady.files import read_attrs
+from tether.surface.membrane import bending_energy, traction_jump
+from tether.steady.solve import solve_state
 
 from conftest import observed_order
 
 
 # ---------------------------------------------------------------------------- spectral core
 def test_spectral_force_of_spheroid_matches_panel_membrane_force():
-    from tether.surface.membrane import traction_jump
     # both are spectral; they differ by rounding amplified in the 4th derivative near the
     # poles (~ eps N^4: 3e-7 relative here), not by truncation
-    B = es.basis(64)
+    B = basis(64)
     r, z = prolate_grid(0.93, 64)
     gam = 0.3 + 0.2 * np.cos(B.theta)
-    t = es.shape_terms(B, r, z, gam, 5.0, 0.0)
-    mer = es.meridian(B, r, z)
+    t = mech.shape_terms(B, r, z, gam, 5.0, 0.0)
+    mer = mech.meridian(B, r, z)
     ref = traction_jump(mer, (B.Ec0 @ gam).reshape(mer.r.shape), 5.0)
     N = B.N
     got = np.concatenate([B.Es0 @ t["Df"][:N], B.Ec0 @ t["Df"][N:]])
@@ -32,14 +39,14 @@ def test_spectral_force_of_spheroid_matches_panel_membrane_force():
 
 
 def test_forward_mode_jacobian_matches_finite_differences():
-    B = es.basis(48)
+    B = basis(48)
     r, z = prolate_grid(0.93, 48)
     gam = 1.0 + 0.5 * np.cos(B.theta)
-    J = es.shape_terms(B, r, z, gam, 30.0, 0.1, with_jacobian=True)["jacobian"]
+    J = mech.shape_terms(B, r, z, gam, 30.0, 0.1, with_jacobian=True)["jacobian"]
     th = B.theta
     d = np.concatenate([np.sin(2 * th) * 1e-5, np.cos(3 * th) * 1e-5])
-    p = es.shape_terms(B, r + d[:48], z + d[48:], gam, 30.0, 0.1)["Df"]
-    m = es.shape_terms(B, r - d[:48], z - d[48:], gam, 30.0, 0.1)["Df"]
+    p = mech.shape_terms(B, r + d[:48], z + d[48:], gam, 30.0, 0.1)["Df"]
+    m = mech.shape_terms(B, r - d[:48], z - d[48:], gam, 30.0, 0.1)["Df"]
     fd = 0.5 * (p - m)
     assert np.max(np.abs(fd - J @ d)) < 1e-6 * np.max(np.abs(fd))
 
@@ -54,7 +61,7 @@ def test_sphere_settles_like_a_rigid_sphere_without_deforming():
     st = ev.state
     assert np.max(np.abs(np.hypot(st.r, st.z) - 1.0)) < 1e-11      # stays a unit sphere
     assert abs(rec.history["centroid"][-1] - (-2.0 * bo / 9.0) * 0.05) < 1e-10
-    g = ev.frame.gamma
+    g = ev.frame().gamma
     assert np.max(np.abs(g - (-bo / 3.0) * st.z - np.mean(g + bo / 3.0 * st.z))) < 1e-9
     # a drop would give -(4/15) Bo: the inextensibility is what makes it -(2/9) Bo
     assert abs(U[-1] + 4.0 * bo / 15.0) > 0.1
@@ -62,7 +69,6 @@ def test_sphere_settles_like_a_rigid_sphere_without_deforming():
 
 
 def test_stationarity_needs_both_a_rigid_velocity_and_a_slow_shape_change():
-    from tether.evolve.stepper import Evolver, initial_state
     s = EvolveSettings(N=32, stat_tol=1e-6, stat_rate=1e-3)
     ev = Evolver(0.93, 100.0, initial_state(0.93, "prolate", s), s)
     rigid = dict(velocity=-50.0, rigid_residual=1e-5, shape_rate=1e-4)
@@ -76,9 +82,8 @@ def test_stationarity_needs_both_a_rigid_velocity_and_a_slow_shape_change():
 
 
 def test_shape_rate_is_the_normal_velocity_times_the_larger_curvature():
-    from tether.evolve.stepper import Frame
     N = 64
-    B = es.basis(N)
+    B = basis(N)
     r, z = prolate_grid(0.93, N)
     fr = Frame(B, r, z, 200.0, 0.0)
     d = fr.diagnostics()
@@ -141,8 +146,6 @@ def test_filter_order_changes_no_physics_away_from_fig1():
 
 @pytest.mark.slow
 def test_bo0_relaxation_reaches_the_helfrich_state():
-    from tether.surface.membrane import bending_energy
-    from tether.steady.solve import solve_state
     st = solve_state(0.93, 0.0)
     s = EvolveSettings(N=48, dt0=1e-4, tol=3e-6, stat_tol=1e-5, adapt_N=False)
     rec, ev = evolve(0.93, 0.0, "prolate", settings=s, snapshot_times=[])
@@ -158,7 +161,6 @@ def test_bo0_relaxation_reaches_the_helfrich_state():
 
 @pytest.mark.slow
 def test_long_time_limit_matches_the_stationary_solver():
-    from tether.steady.solve import solve_state
     bo = 50.0
     st = solve_state(0.93, bo)
     s = EvolveSettings(N=64, dt0=1e-5, tol=3e-6, stat_tol=1e-5)
@@ -195,7 +197,6 @@ def test_bad_input_names_the_parameter(tmp_path):
 
 
 def test_cli_output_and_resume(tmp_path):
-    from tether.cli.main import main
     common = ["evolve", "--delta", "0.93", "--bo", "20", "--t-end", "0.004", "--grid", "48",
               "--quiet", "--snapshots", "0,0.002,0.004"]
     full = tmp_path / "full.h5"

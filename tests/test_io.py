@@ -8,7 +8,8 @@ import pytest
 from tether.steady import files as io
 from tether.steady import shape_equation as se
 from tether.analysis.measure import measure, profile_from_state
-from tether.steady.solve import SteadySettings, solve_state
+from tether.steady.solve import solve_state
+from tether.steady.state import SteadySettings
 
 # the root attributes promised by io.py's docstring (and the interface)
 ROOT_ATTRS = ("delta", "bo", "velocity", "tether_radius", "tether_length", "mother_radius",

@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 from tether.steady import files as io
-from tether.steady import solve as steady
+from tether import scene
+from tether.steady import continuation as cont
+from tether.steady import problem, seeds, solve, state
 from tether.surface import membrane
 from tether.steady import shape_equation as se
 from tether.analysis.measure import measure, profile_from_state
@@ -27,13 +29,13 @@ MEASURED = ("tether_radius", "tether_length", "daughter_radius", "junction_tensi
 @pytest.fixture(scope="module")
 def helfrich():
     """The Bo = 0 state at Delta = 0.93 from the spheroid guess (~0.5 s)."""
-    return steady.solve_state(0.93, 0.0)
+    return solve.solve_state(0.93, 0.0)
 
 
 @pytest.fixture(scope="module")
 def bo100():
     """(0.93, 100) by continuation from Bo = 0 (~4.5 s)."""
-    return steady.continuation(0.93, 100.0)
+    return cont.continuation(0.93, 100.0)
 
 
 # ------------------------------------------------------------------ (a) sphere limit
@@ -48,7 +50,7 @@ def test_sphere_limit():
     deltas = np.array([0.02, 0.01, 0.005])
     dU, dslope, nonlin = [], [], []
     for d in deltas:
-        st = steady.solve_state(d, bo)
+        st = solve.solve_state(d, bo)
         z = st.nodes[..., se.Z].ravel()
         g = st.nodes[..., se.GAMMA].ravel()
         slope, icpt = np.polyfit(z, g, 1)
@@ -75,7 +77,7 @@ def test_bo_zero_is_a_helfrich_equilibrium(helfrich):
     mer = st.meridian()
     from_nodes = Meridian.from_nodes(mer.r, mer.z)
     assert abs(from_nodes.area() / st.area - 1) < 1e-12
-    assert abs(from_nodes.volume() / steady.VOLUME - 1) < 1e-12
+    assert abs(from_nodes.volume() / scene.VOLUME - 1) < 1e-12
     # the shape equation, rebuilt from r, z by tether.surface.membrane: -f_n = c (U = Bo = 0);
     # measured max |f_n + c| = 2.7e-8 against |c| = 10.2
     f_n, f_tau = membrane.membrane_force(mer, g)
@@ -88,7 +90,7 @@ def test_bo_zero_is_a_helfrich_equilibrium(helfrich):
     assert np.max(np.abs(r - r[::-1])) < 1e-12
     assert np.max(np.abs(z + z[::-1] - z.max() - z.min())) < 1e-12
     assert np.ptp(z) > 2 * r.max()
-    a, b = steady.prolate_axes(st.area)
+    a, b = seeds.prolate_axes(st.area)
     eb = membrane.bending_energy(mer)
     assert 8 * np.pi < eb < membrane.bending_energy(spheroid(a, b))
 
@@ -114,29 +116,29 @@ def test_force_balance_and_independent_residual(bo100):
 # ------------------------------------------------------------------ (e) bad input
 @pytest.mark.parametrize("delta, bond, word", [
     (0.0, 10.0, "delta"), (-0.5, 10.0, "delta"), (np.nan, 10.0, "delta"),
-    (0.93, -1.0, "bond"), (0.93, np.nan, "bond"), (np.inf, 1.0, "delta")])
+    (0.93, -1.0, "bo"), (0.93, np.nan, "bo"), (np.inf, 1.0, "delta")])
 def test_bad_parameters_raise_value_error(delta, bond, word):
     with pytest.raises(ValueError, match=word):
-        steady.solve_state(delta, bond)
+        solve.solve_state(delta, bond)
     with pytest.raises(ValueError, match=word):
-        steady.continuation(delta, bond)
+        cont.continuation(delta, bond)
 
 
 def test_seed_with_other_panel_order_is_refused(helfrich):
     with pytest.raises(ValueError, match="nodes per panel"):
-        steady.solve_state(0.93, 0.0, seed=helfrich, settings=steady.SteadySettings(n=12))
+        solve.solve_state(0.93, 0.0, seed=helfrich, settings=state.SteadySettings(n=12))
 
 
 def test_too_few_panels_raise_resolution_error(bo100):
     st, _ = bo100
-    tight = replace(steady.SteadySettings(), mesh_tol=1e-13, max_panels=st.mesh.n_panels)
-    with pytest.raises(steady.ResolutionError, match="max_panels"):
-        steady.solve_state(st.delta, st.bond, seed=st, settings=tight)
+    tight = replace(state.SteadySettings(), mesh_tol=1e-13, max_panels=st.mesh.n_panels)
+    with pytest.raises(state.ResolutionError, match="max_panels"):
+        solve.solve_state(st.delta, st.bond, seed=st, settings=tight)
 
 
 def test_max_panels_below_the_initial_mesh_is_refused():
     with pytest.raises(ValueError, match="max_panels"):
-        steady.solve_state(0.93, 0.0, settings=steady.SteadySettings(max_panels=4))
+        solve.solve_state(0.93, 0.0, settings=state.SteadySettings(max_panels=4))
 
 
 def _cli(*args, timeout=300):
@@ -177,10 +179,10 @@ def test_cli_bad_seed_is_an_input_error(tmp_path):
 # ------------------------------------------------------------------ (f) seeds
 def test_continuation_from_a_seed_file_reproduces_the_direct_path(tmp_path, bo100):
     direct, _ = bo100
-    st60, _ = steady.continuation(0.93, 60.0)
+    st60, _ = cont.continuation(0.93, 60.0)
     seed_file = tmp_path / "seed60.h5"
-    io.write_state(seed_file, st60, measure(profile_from_state(st60)), steady.SteadySettings())
-    seeded, path = steady.continuation(0.93, 100.0, seed=io.read_state(seed_file))
+    io.write_state(seed_file, st60, measure(profile_from_state(st60)), state.SteadySettings())
+    seeded, path = cont.continuation(0.93, 100.0, seed=io.read_state(seed_file))
     assert path[0]["bo"] > 60.0 and path[-1]["bo"] == 100.0
     # measured: |dU/U| = 6e-15, mother radius 5e-15 (same mesh, same tolerances)
     assert abs(seeded.velocity / direct.velocity - 1) < 1e-9
@@ -203,11 +205,11 @@ def test_continuation_from_a_seed_file_reproduces_the_direct_path(tmp_path, bo10
 @pytest.fixture(scope="module")
 def tethered_states():
     """(0.93, 304) by continuation at mesh_tol 1e-8, then re-solved on finer meshes."""
-    coarse = replace(steady.SteadySettings(), mesh_tol=1e-8)
-    st, path = steady.continuation(0.93, 304.0, settings=coarse)
+    coarse = replace(state.SteadySettings(), mesh_tol=1e-8)
+    st, path = cont.continuation(0.93, 304.0, settings=coarse)
     states = {1e-8: st}
     for tol in (1e-10, 1e-12):
-        states[tol] = steady.solve_state(0.93, 304.0, seed=st,
+        states[tol] = solve.solve_state(0.93, 304.0, seed=st,
                                          settings=replace(coarse, mesh_tol=tol))
     return states, path
 
@@ -233,7 +235,7 @@ def test_mesh_convergence_at_the_tethered_state(tethered_states):
         mer = st.meridian()
         nodes_only = Meridian.from_nodes(mer.r, mer.z, validate=False)
         assert abs(nodes_only.area() / st.area - 1) < 1e-10
-        assert abs(nodes_only.volume() / steady.VOLUME - 1) < 1e-10
+        assert abs(nodes_only.volume() / scene.VOLUME - 1) < 1e-10
     panels = [states[t].mesh.n_panels for t in tols]
     assert panels == sorted(panels) and panels[0] < panels[-1]
     d_coarse = np.abs(vals[tols[0]] / vals[tols[-1]] - 1)
@@ -256,9 +258,9 @@ def test_mesh_convergence_at_the_tethered_state(tethered_states):
 def test_thin_tether_too_fine_for_max_panels(tethered_states):
     states, _ = tethered_states
     st = states[1e-8]
-    tight = replace(steady.SteadySettings(), mesh_tol=1e-12, max_panels=st.mesh.n_panels + 2)
-    with pytest.raises(steady.ResolutionError, match="thinnest radius"):
-        steady.solve_state(0.93, 304.0, seed=st, settings=tight)
+    tight = replace(state.SteadySettings(), mesh_tol=1e-12, max_panels=st.mesh.n_panels + 2)
+    with pytest.raises(state.ResolutionError, match="thinnest radius"):
+        solve.solve_state(0.93, 304.0, seed=st, settings=tight)
 
 
 @pytest.mark.slow
@@ -268,31 +270,31 @@ def test_newton_krylov_rescue_through_the_frozen_traction_singularity(monkeypatc
     # converged.  Whether the fixed point fails there depends on the mesh and the path, so
     # the rescue is tested directly: the first frozen-traction Newton is made to fail, and
     # the rescued solve must reproduce the normal one.
-    settings = steady.SteadySettings(mesh_tol=1e-8)
-    st, _ = steady.continuation(0.8, 250.0, settings=settings)
-    normal = steady.solve_state(0.8, 262.0, seed=st, settings=settings)
-    original = steady.ShapeProblem.newton
+    settings = state.SteadySettings(mesh_tol=1e-8)
+    st, _ = cont.continuation(0.8, 250.0, settings=settings)
+    normal = solve.solve_state(0.8, 262.0, seed=st, settings=settings)
+    original = problem.ShapeProblem.newton
     calls = {"n": 0}
 
     def failing_once(self, *args, **kwargs):
         calls["n"] += 1
         if calls["n"] == 1:
-            raise steady.ConvergenceError("shape Newton: forced failure (test)")
+            raise state.ConvergenceError("shape Newton: forced failure (test)")
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(steady.ShapeProblem, "newton", failing_once)
-    rescued = steady.solve_state(0.8, 262.0, seed=st, settings=settings)
+    monkeypatch.setattr(problem.ShapeProblem, "newton", failing_once)
+    rescued = solve.solve_state(0.8, 262.0, seed=st, settings=settings)
     assert rescued.info["krylov_used"] and rescued.info["krylov_evaluations"] > 0
     assert abs(rescued.velocity / normal.velocity - 1) < 1e-9
     assert rescued.info["force_balance_error"] < 1e-10
     # and without the rescue the same forced failure is an error, not a silent result
     plain = replace(settings, newton_krylov=False)
     calls["n"] = 0
-    with pytest.raises(steady.ConvergenceError, match="forced failure"):
-        steady.solve_state(0.8, 262.0, seed=st, settings=plain)
-    monkeypatch.setattr(steady.ShapeProblem, "newton", original)
+    with pytest.raises(state.ConvergenceError, match="forced failure"):
+        solve.solve_state(0.8, 262.0, seed=st, settings=plain)
+    monkeypatch.setattr(problem.ShapeProblem, "newton", original)
     # the continuation crosses the region in steps of 25
-    crossed, _ = steady.continuation(0.8, 300.0, seed=st, settings=settings, bond_step=25.0)
+    crossed, _ = cont.continuation(0.8, 300.0, seed=st, settings=settings, bond_step=25.0)
     assert crossed.bond == 300.0 and crossed.info["force_balance_error"] < 1e-10
 
 
@@ -303,15 +305,15 @@ def test_branch_guard_rejects_a_velocity_off_the_prediction():
             self.bond, self.velocity, self.delta = bond, velocity, 0.8
     state, prev = S(25.0, -5.6391), S(20.0, -4.51)
     guess = S(62.5, -14.10)          # secant prediction
-    steady._check_same_branch(state, prev, guess, S(62.5, -14.05), "bond", 62.5)
-    with pytest.raises(steady.BranchJump, match="left the branch"):
-        steady._check_same_branch(state, prev, guess, S(62.5, -13.048), "bond", 62.5)
+    cont.check_same_branch(state, prev, guess, S(62.5, -14.05), "bond", 62.5)
+    with pytest.raises(cont.BranchJump, match="left the branch"):
+        cont.check_same_branch(state, prev, guess, S(62.5, -13.048), "bond", 62.5)
     # without a previous state the seed is scaled with Bo (3 %), from Bo = 0 the sphere (6 %)
-    steady._check_same_branch(state, None, state, S(30.0, -6.70), "bond", 30.0)
-    with pytest.raises(steady.BranchJump):
-        steady._check_same_branch(state, None, state, S(62.5, -13.048), "bond", 62.5)
-    with pytest.raises(steady.BranchJump):
-        steady._check_same_branch(S(0.0, 0.0), None, S(0.0, 0.0), S(25.0, -4.0), "bond", 25.0)
+    cont.check_same_branch(state, None, state, S(30.0, -6.70), "bond", 30.0)
+    with pytest.raises(cont.BranchJump):
+        cont.check_same_branch(state, None, state, S(62.5, -13.048), "bond", 62.5)
+    with pytest.raises(cont.BranchJump):
+        cont.check_same_branch(S(0.0, 0.0), None, S(0.0, 0.0), S(25.0, -4.0), "bond", 25.0)
 
 
 @pytest.mark.slow
@@ -320,15 +322,15 @@ def test_newton_krylov_rescue_of_a_stalled_outer_iteration():
     # rescue then solves the full problem by Newton-Krylov from the last iterate.  Forced
     # here by allowing too few outer iterations: the result must equal the normal solve,
     # and without the rescue the stall is an error, not a silent result.
-    settings = steady.SteadySettings(mesh_tol=1e-8)
-    st, _ = steady.continuation(0.93, 294.0, settings=settings)
-    normal = steady.solve_state(0.93, 304.0, seed=st, settings=settings)
+    settings = state.SteadySettings(mesh_tol=1e-8)
+    st, _ = cont.continuation(0.93, 294.0, settings=settings)
+    normal = solve.solve_state(0.93, 304.0, seed=st, settings=settings)
     assert normal.info["outer_iterations"] > 3 and not normal.info["krylov_used"]
     short = replace(settings, max_outer=3)
-    rescued = steady.solve_state(0.93, 304.0, seed=st, settings=short)
+    rescued = solve.solve_state(0.93, 304.0, seed=st, settings=short)
     assert rescued.info["krylov_used"] and rescued.info["krylov_evaluations"] > 0
     assert abs(rescued.velocity / normal.velocity - 1) < 1e-9
     assert rescued.info["force_balance_error"] < 1e-10
     assert rescued.info["residual"] < 10 * normal.info["residual"] + 1e-8
-    with pytest.raises(steady.ConvergenceError, match="after 3 outer iterations"):
-        steady.solve_state(0.93, 304.0, seed=st, settings=replace(short, newton_krylov=False))
+    with pytest.raises(state.ConvergenceError, match="after 3 outer iterations"):
+        solve.solve_state(0.93, 304.0, seed=st, settings=replace(short, newton_krylov=False))

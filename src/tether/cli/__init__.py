@@ -1,0 +1,1 @@
+"""The ``tether`` command line (:mod:`tether.cli.main`)."""

@@ -3,9 +3,9 @@
     tether evolve --delta D --bo B --initial {prolate,FILE.h5} [--t-end T] --out FILE.h5
 
 Without ``--t-end`` the run continues until the shape is stationary in the frame moving
-with the centroid (criteria in :mod:`tether.evolve`: max |u - U e_z| <= stat_tol
+with the centroid (criteria in :mod:`tether.evolve.stepper`: max |u - U e_z| <= stat_tol
 max(|U|, 1) and the relative shape-change rate max |(u - U e_z).n| kappa_max <= stat_rate,
-on 3 consecutive steps).  Output (layout in :func:`tether.evolve.write_record`):
+on 3 consecutive steps).  Output (layout in :mod:`tether.evolve.files`):
 groups ``snapshots/<k>`` (datasets s, r, z, tension; attribute time), ``history/<name>``
 (time, velocity, centroid, length, min_radius, bending_energy, area_rel_error,
 volume_rel_error, max_divergence, dt, ...), root attributes of the final state with the
@@ -26,15 +26,17 @@ written at OUT; the last checkpoint is kept for inspection); 4 a cap (--max-step
 and can be continued with --resume.
 """
 import argparse
-from dataclasses import replace
 import math
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
+from .common import THREADS_HELP, add_case_arguments, int_at_least, number, set_threads
 
-# the argument validators are shared with the other subcommands
-from .main import THREADS_HELP, _int_at_least, _number, add_case_arguments  # noqa: E402
+# The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
+# thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
+# and ``tether --help`` stays fast.
 
 
 def _times(text):
@@ -48,7 +50,7 @@ def _times(text):
     return out
 
 
-def add_evolve_parser(subparsers):
+def add_parser(subparsers):
     p = subparsers.add_parser(
         "evolve", help="time-dependent settling vesicle (HDF5 output)",
         description="Settling of an axisymmetric vesicle of excess area Delta at Bond number "
@@ -58,7 +60,7 @@ def add_evolve_parser(subparsers):
     p.add_argument("--initial", default="prolate",
                    help="'prolate' (spheroid with the vesicle's A and V) or an HDF5 file "
                    "written by tether steady or tether evolve (its final state)")
-    p.add_argument("--t-end", type=_number("--t-end", 0.0, strict=True), default=None,
+    p.add_argument("--t-end", type=number("--t-end", 0.0, strict=True), default=None,
                    help="final time; without it, run until stationary")
     p.add_argument("--out", required=True, help="output HDF5 file (written atomically)")
     p.add_argument("--resume", action="store_true",
@@ -66,52 +68,52 @@ def add_evolve_parser(subparsers):
     p.add_argument("--snapshots", type=_times, default=None,
                    help="comma-separated snapshot times (default: 11 evenly spaced with "
                    "--t-end, else 0 and 1e-3 * 2^(k/2))")
-    p.add_argument("--tol", type=_number("--tol", 0.0, strict=True), default=1e-6,
+    p.add_argument("--tol", type=number("--tol", 0.0, strict=True), default=1e-6,
                    help="local error tolerance: normal displacement per step in R0 "
                    "(default 1e-6)")
-    p.add_argument("--stat-tol", type=_number("--stat-tol", 0.0, strict=True), default=1e-6,
+    p.add_argument("--stat-tol", type=number("--stat-tol", 0.0, strict=True), default=1e-6,
                    help="stationarity: max |u - U e_z| / max(|U|, 1) over the surface, the "
                    "velocity in the co-moving frame (default 1e-6)")
-    p.add_argument("--stat-rate", type=_number("--stat-rate", 0.0, strict=True),
+    p.add_argument("--stat-rate", type=number("--stat-rate", 0.0, strict=True),
                    default=1e-3,
                    help="stationarity: relative shape-change rate max |(u - U e_z).n| "
                    "kappa_max per unit time, kappa_max the larger principal curvature "
                    "(default 1e-3); both criteria must hold")
-    p.add_argument("--grid", type=_int_at_least("--grid", 16), default=128,
+    p.add_argument("--grid", type=int_at_least("--grid", 16), default=128,
                    help="initial Fourier grid size N (multiple of 8; adapted; default 128)")
-    p.add_argument("--max-grid", type=_int_at_least("--max-grid", 16), default=640,
+    p.add_argument("--max-grid", type=int_at_least("--max-grid", 16), default=640,
                    help="refuse shapes needing a larger grid (default 640)")
-    p.add_argument("--dt-max", type=_number("--dt-max", 0.0, strict=True), default=None,
+    p.add_argument("--dt-max", type=number("--dt-max", 0.0, strict=True), default=None,
                    help="cap on the time step (default none); the Rosenbrock-W steps grow "
                    "unstable near a thin tether's rear pole beyond ~5e-4 at Bo ~ 500")
-    p.add_argument("--filter-order", type=_int_at_least("--filter-order", 0), default=36,
+    p.add_argument("--filter-order", type=int_at_least("--filter-order", 0), default=36,
                    help="order p of the exponential filter exp(-36 (k/N)^p) applied to r, z "
                    "after each remeshing (default 36: removes the top ~10 %% of the modes; "
                    "16 damps from ~0.6 N and keeps steps of 1e-3 stable at the rear pole of "
                    "the Fig. 1 tether; 0: no filter)")
-    p.add_argument("--max-steps", type=_int_at_least("--max-steps", 1), default=1000000)
-    p.add_argument("--max-wall", type=_number("--max-wall", 0.0, strict=True),
+    p.add_argument("--max-steps", type=int_at_least("--max-steps", 1), default=1000000)
+    p.add_argument("--max-wall", type=number("--max-wall", 0.0, strict=True),
                    default=float("inf"), help="wall-clock cap in seconds")
-    p.add_argument("--checkpoint-seconds", type=_number("--checkpoint-seconds", 0.0,
+    p.add_argument("--checkpoint-seconds", type=number("--checkpoint-seconds", 0.0,
                                                         strict=True), default=60.0)
-    p.add_argument("--threads", type=_int_at_least("--threads", 1), default=None,
+    p.add_argument("--threads", type=int_at_least("--threads", 1), default=None,
                    help=THREADS_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    p.set_defaults(func=cmd_evolve)
+    p.set_defaults(func=run)
     return p
 
 
-def cmd_evolve(args):
+def run(args):
     import numpy as np
 
-    from ..evolve.stepper import (EvolveError, EvolveSettings, RunRecord, HISTORY,
-                         default_snapshot_times, initial_state, read_record, run,
-                         write_record)
+    from ..evolve.files import read_record, write_record
+    from ..evolve.initial import initial_state
+    from ..evolve.record import HISTORY, RunRecord, default_snapshot_times
+    from ..evolve.run import run as run_record
+    from ..evolve.settings import EvolveError, EvolveSettings
     from ..steady.files import read_attrs
 
-    if args.threads is not None:
-        import numba
-        numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
+    set_threads(args.threads)
     if args.grid % 8:
         raise ValueError(f"--grid must be a multiple of 8, got {args.grid}")
     quiet = args.quiet
@@ -188,8 +190,8 @@ def cmd_evolve(args):
 
     t0 = time.perf_counter()
     try:
-        ev = run(record, progress=progress, checkpoint=checkpoint,
-                 checkpoint_seconds=args.checkpoint_seconds)
+        ev = run_record(record, progress=progress, checkpoint=checkpoint,
+                        checkpoint_seconds=args.checkpoint_seconds)
     except EvolveError as exc:
         print(f"tether evolve: no output written: {exc}. The last checkpoint (if any) is "
               f"{partial}.", file=sys.stderr)
@@ -210,19 +212,3 @@ def cmd_evolve(args):
         return 4
     return 0
 
-
-def main(argv=None):
-    """Stand-alone driver (the lead wires add_evolve_parser into tether.cli)."""
-    parser = argparse.ArgumentParser(prog="tether")
-    sub = parser.add_subparsers(dest="command", required=True)
-    add_evolve_parser(sub)
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except ValueError as exc:
-        print(f"tether {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,18 @@
+"""Time-dependent settling (the method: :mod:`tether.evolve.stepper`).
+
+* :mod:`~tether.evolve.spectral`: the Fourier grid in a polar parameter and its series;
+* :mod:`~tether.evolve.dual`: the dual numbers of the exact linearisation;
+* :mod:`~tether.evolve.mechanics`: traction jump, tension and divergence operators, the
+  single layer on the grid and its geometric derivative;
+* :mod:`~tether.evolve.remesh`: resolution, equidistribution, filter, grid-size changes;
+* :mod:`~tether.evolve.profiles`: a grid state as functions of arclength;
+* :mod:`~tether.evolve.settings`: settings, state, error;
+* :mod:`~tether.evolve.frame`: one shape with its operators, stage solves, diagnostics;
+* :mod:`~tether.evolve.scheme`: the ROS2 scheme;
+* :mod:`~tether.evolve.control`: step-size control;
+* :mod:`~tether.evolve.stepper`: the stepper of one vesicle;
+* :mod:`~tether.evolve.record`: history, snapshots, measurements, the run record;
+* :mod:`~tether.evolve.initial`: initial shapes;
+* :mod:`~tether.evolve.run`: the run loop;
+* :mod:`~tether.evolve.files`: the HDF5 run file.
+"""

@@ -5,8 +5,8 @@ Layout of a ``tether steady`` file:
 * root attributes: ``delta``, ``bo``, ``velocity``, ``tether_radius``, ``tether_length``,
   ``mother_radius``, ``daughter_radius``, ``junction_tension``, ``daughter_tension``,
   ``aspect_ratio``, ``area_rel_error``, ``volume_rel_error``, ``residual``, ``n_nodes``,
-  ``wall_seconds``, ``version`` (the interface of the issue), plus the alternative
-  measurements of :mod:`tether.measure`, ``has_tether``, ``drag``, ``pressure``,
+  ``wall_seconds``, ``version`` (the interface other tools read), plus the alternative
+  measurements of :mod:`tether.analysis.measure`, ``has_tether``, ``drag``, ``pressure``,
   ``force_balance_error``, ``outer_iterations``, ``remeshes``, ``format``;
 * datasets ``s``, ``r``, ``z``, ``tension``: the meridian from the front pole (bottom,
   s = 0) to the rear pole, at the panel ends and collocation nodes in order of s;
@@ -25,9 +25,10 @@ from dataclasses import asdict
 import h5py
 import numpy as np
 
-from . import shape_equation as se
 from ..atomic import atomic_output
 from ..version import code_version
+from . import shape_equation as se
+from .state import SteadyState
 
 FORMAT = "tether-steady-1"
 
@@ -105,9 +106,7 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
 
 
 def read_state(path):
-    """The :class:`~tether.steady.SteadyState` stored in a ``tether steady`` file."""
-    from .solve import SteadyState
-
+    """The :class:`~tether.steady.state.SteadyState` stored in a ``tether steady`` file."""
     try:
         f = h5py.File(path, "r")
     except OSError as exc:

@@ -1,19 +1,19 @@
-"""The long-time limit of a time-dependent run against the stationary solver (issue 4).
+"""The long-time limit of a time-dependent run against the stationary solver.
 
-Usage: python benchmarks/long_time_comparison.py --evolve RUN.h5 --steady STATE.h5
+Usage: python studies/long_time_comparison.py --evolve RUN.h5 --steady STATE.h5
            --out OUT.json [--md OUT.md]
 
 RUN.h5 is a `tether evolve` run from the prolate spheroid to stationarity; STATE.h5 is the
 `tether steady` state at the same (Delta, Bo).  Both files carry the measurements of
 tether.analysis.measure under the same attribute names.  Compared, as relative differences, against
-the issue's targets:
+these targets:
 
     velocity U            1e-4
     tether_radius r       1e-3
     tether_length L       1e-3
     daughter_radius R2    1e-3
 
-Also recorded: whether the run ended stationary (both criteria of tether.evolve), its
+Also recorded: whether the run ended stationary (both criteria of tether.evolve.stepper), its
 final time, steps, conservation errors (area, volume, max div_s u at the grid nodes) and
 wall time.  The speed-up is the run's wall time over the stationary solver's time for
 the same state, its `continuation_seconds`: the whole continuation from its seed (Bo = 0 for
@@ -34,9 +34,12 @@ import sys
 import numpy as np
 
 from tether import code_version
-from tether.evolve import spectral as es
 from tether.atomic import atomic_output
-from tether.evolve.stepper import EvolveSettings, Frame, initial_state, read_record
+from tether.evolve.files import read_record
+from tether.evolve.frame import Frame
+from tether.evolve.initial import initial_state
+from tether.evolve.settings import EvolveSettings
+from tether.evolve.spectral import basis
 from tether.steady.files import read_attrs
 
 TARGETS = {"velocity": 1e-4, "tether_radius": 1e-3, "tether_length": 1e-3,
@@ -47,7 +50,7 @@ def steady_on_evolve_grid(steady_path, delta, bond, N):
     """U and co-moving velocity of the stationary shape on an evolve grid of N nodes."""
     s = EvolveSettings(N=N)
     st = initial_state(delta, steady_path, s)
-    d = Frame(es.basis(N, s.q, s.n), st.r, st.z, bond, 0.0).diagnostics()
+    d = Frame(basis(N, s.q, s.n), st.r, st.z, bond, 0.0).diagnostics()
     return dict(N=N, velocity=d["velocity"],
                 comoving=d["rigid_residual"] / abs(d["velocity"]))
 

@@ -1,10 +1,10 @@
 """Would an exact Jacobian let the Fig. 1 run take long steps on its slow drift?
 
-Usage: python benchmarks/exact_jacobian_probe.py --evolve data/evolve/fig1_continued.h5
+Usage: python studies/exact_jacobian_probe.py --evolve data/evolve/fig1_continued.h5
            --out data/benchmarks/exact_jacobian_probe.json
 
 The state is the final one of --evolve (Delta = 0.97, Bo = 490, t = 2).  X = [r; z] are
-the grid values, V(X) the grid velocity with the tension solved (tether.evolve.Frame).
+the grid values, V(X) the grid velocity with the tension solved (tether.evolve.frame.Frame).
 Three Jacobians dV/dX (docs/dynamics.md):
 
 * W, the W-method's: the force linearised exactly, the single-layer kernel frozen,
@@ -25,7 +25,7 @@ Measured and written to OUT.json (a line per item on stderr):
 2. The eigenvalues with the largest real part of W, J_ex and the banded ones, and where the eigenvector
    peaks (r, z of the node, share of the normal component).  A positive eigenvalue lam
    makes the stage matrix I - g h M singular at h = 1 / (g lam).
-3. ROS2 trial steps (as in tether.evolve, the dense M in place of the saddle-point stage
+3. ROS2 trial steps (tether.evolve.scheme, the dense M in place of the saddle-point stage
    solve, velocities taken in the frame moving with the initial U) for M = W and
    the other Jacobians: the error estimate max |e.n| against the difference to two half steps.
 4. Backward Euler solved by Newton-Krylov (GMRES on difference products of V, right-
@@ -47,15 +47,22 @@ import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 import scipy.sparse.linalg as spla  # noqa: E402
 
-from slow_manifold_step import grid_velocity, kernel_derivative, log  # noqa: E402
 from tether import code_version  # noqa: E402
-from tether.evolve import stepper as ev_mod  # noqa: E402
-from tether.evolve import spectral as es  # noqa: E402
 from tether.atomic import atomic_output  # noqa: E402
+from tether.evolve.files import read_record  # noqa: E402
+from tether.evolve.frame import Frame  # noqa: E402
+from tether.evolve.mechanics import grid_velocity, kernel_derivative  # noqa: E402
+from tether.evolve.scheme import ROS2  # noqa: E402
+from tether.evolve.settings import EvolveError  # noqa: E402
+from tether.evolve.spectral import basis  # noqa: E402
 
 ROS_STEPS = (1.5e-3, 6e-3, 2e-2, 5e-2, 1e-1, 3e-1)
 NEWTON_STEPS = (3e-3, 3e-2)
 BANDS = (5, 20)
+
+
+def log(msg):
+    print(msg, file=sys.stderr, flush=True)
 
 
 def banded_kernel_derivative(B, X0, Df, band, eps=1e-7):
@@ -65,7 +72,7 @@ def banded_kernel_derivative(B, X0, Df, band, eps=1e-7):
     see the far field of the others of its colour; OUT.json records the resulting
     Frobenius error against the full K (seconds["K_band*_frobenius_error"])."""
     N = B.N
-    u0 = grid_velocity(B, X0, Df)
+    u0 = grid_velocity(B, X0[:N], X0[N:], Df)
     nodes = np.arange(N)
     width = 2 * band + 1
     K = np.zeros((2 * N, 2 * N))
@@ -74,7 +81,7 @@ def banded_kernel_derivative(B, X0, Df, band, eps=1e-7):
             cols = nodes[colour::width]
             X = X0.copy()
             X[coord * N + cols] += eps
-            du = (grid_velocity(B, X, Df) - u0) / eps
+            du = (grid_velocity(B, X[:N], X[N:], Df) - u0) / eps
             for j in cols:
                 rows = nodes[max(0, j - band):j + band + 1]
                 K[rows, coord * N + j] = du[rows]
@@ -88,10 +95,10 @@ class Probe:
     def __init__(self, rec):
         st = rec.state
         self.bond = rec.bond
-        self.B = es.basis(st.N, rec.settings.q, rec.settings.n)
+        self.B = basis(st.N, rec.settings.q, rec.settings.n)
         self.N = self.B.N
         self.X0 = np.concatenate([st.r, st.z])
-        self.frame = ev_mod.Frame(self.B, st.r, st.z, self.bond, 0.0)
+        self.frame = Frame(self.B, st.r, st.z, self.bond, 0.0)
         self.U0 = self.frame.diagnostics()["velocity"]
         self.shift = np.concatenate([np.zeros(self.N), np.ones(self.N)])
         self.n_r, self.n_z = self.frame.terms0["n_r"], self.frame.terms0["n_z"]
@@ -101,7 +108,7 @@ class Probe:
         """Grid velocity in the frame moving with the initial U (translation is neutral)."""
         self.evaluations += 1
         N = self.N
-        return ev_mod.Frame(self.B, X[:N], X[N:], self.bond, 0.0).u - self.U0 * self.shift
+        return Frame(self.B, X[:N], X[N:], self.bond, 0.0).u - self.U0 * self.shift
 
     def normal_max(self, e):
         N = self.N
@@ -160,11 +167,9 @@ class Probe:
 
     def ros2(self, X, h, M, u=None):
         """One ROS2 step with the dense Jacobian M: (new X, error estimate)."""
-        g = ev_mod.ROS_G
-        lu = scipy.linalg.lu_factor(np.eye(len(X)) - g * h * M)
-        k1 = scipy.linalg.lu_solve(lu, self.velocity(X) if u is None else u)
-        k2 = scipy.linalg.lu_solve(lu, self.velocity(X + h * k1) - 2.0 * k1)
-        return X + 0.5 * h * (3.0 * k1 + k2), 0.5 * h * (k1 + k2)
+        lu = scipy.linalg.lu_factor(np.eye(len(X)) - ROS2.gamma * h * M)
+        return ROS2.step(lambda v: scipy.linalg.lu_solve(lu, v), self.velocity, X, h,
+                         self.velocity(X) if u is None else u)
 
     def ros2_trials(self, M):
         rows = []
@@ -176,7 +181,7 @@ class Probe:
                 Xb, _ = self.ros2(Xa, 0.5 * h, M)
                 rows.append(dict(h=h, estimate=self.normal_max(e),
                                  two_half_steps=self.normal_max(X1 - Xb)))
-            except (ev_mod.EvolveError, ValueError, np.linalg.LinAlgError) as exc:
+            except (EvolveError, ValueError, np.linalg.LinAlgError) as exc:
                 rows.append(dict(h=h, failed=str(exc)))
         return rows
 
@@ -220,7 +225,7 @@ def main(argv=None):
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
     t_start = time.perf_counter()
-    rec = ev_mod.read_record(a.evolve)
+    rec = read_record(a.evolve)
     probe = Probe(rec)
     out = dict(source=a.evolve, time=rec.state.t, N=probe.N, velocity=probe.U0,
                version=code_version())

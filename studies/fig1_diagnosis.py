@@ -1,10 +1,10 @@
 """Why the Fig. 1 run at t = 1 is not the stationary state: the numbers of docs/dynamics.md.
 
-Usage: python benchmarks/fig1_diagnosis.py --evolve data/evolve/fig1.h5
+Usage: python studies/fig1_diagnosis.py --evolve data/evolve/fig1.h5
            --steady data/states/d0.97/bo490.h5 [--continued RUN.h5] --out OUT.json
 
 1. Resolution of the dynamic state's velocity: its co-moving velocity max |u - U e_z| / |U|
-   and relative shape-change rate max |sigma| kappa_max (tether.evolve) with the shape
+   and relative shape-change rate max |sigma| kappa_max (tether.evolve.stepper) with the shape
    resampled (same Fourier series) on grids of N = 352-1024 nodes.
 2. The stationary state as a fixed point of the time stepper's equations: the
    `tether steady` shape on evolve grids of N = 1024, 1408, 1760 (equidistributed), with
@@ -31,13 +31,23 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tether import code_version  # noqa: E402
-from tether.evolve import spectral as es  # noqa: E402
 from tether.steady import shape_equation as se  # noqa: E402
-from tether.steady import solve as steady  # noqa: E402
+from tether import scene  # noqa: E402
+from tether.steady.mesh import adapted_breaks  # noqa: E402
+from tether.steady.problem import rigid_traction_at_nodes  # noqa: E402
+from tether.steady.solve import solve_state  # noqa: E402
+from tether.steady.state import ConvergenceError, SteadySettings, SteadyState  # noqa: E402
 from tether.atomic import atomic_output  # noqa: E402
 from tether.steady.collocation import Layout, Mesh, integration_matrix  # noqa: E402
-from tether.evolve.stepper import (EvolveSettings, Evolver, Frame, initial_state,  # noqa: E402
-                           measurements, read_record)
+from tether.evolve.files import read_record  # noqa: E402
+from tether.evolve.frame import Frame  # noqa: E402
+from tether.evolve.initial import initial_state  # noqa: E402
+from tether.evolve.profiles import SpectralProfile  # noqa: E402
+from tether.evolve.record import measurements  # noqa: E402
+from tether.evolve.remesh import resolution_tail  # noqa: E402
+from tether.evolve.settings import EvolveSettings  # noqa: E402
+from tether.evolve.spectral import basis, cos_coefficients, sin_coefficients  # noqa: E402
+from tether.evolve.stepper import Evolver  # noqa: E402
 from tether.steady.files import read_attrs  # noqa: E402
 from tether.bie.quadrature import differentiation_matrix, gauss_legendre  # noqa: E402
 from tether.bie.single_layer import single_layer_matrix  # noqa: E402
@@ -54,16 +64,16 @@ def frame_numbers(B, r, z, bond):
     return fr, dict(N=B.N, velocity=U, comoving=d["rigid_residual"] / abs(U),
                     shape_rate=d["shape_rate"], divergence=d["divergence"],
                     divergence_gl=d["divergence_gl"],
-                    tail=float(es.resolution_tail(B, r, z, fr.terms0["H"])))
+                    tail=float(resolution_tail(B, r, z, fr.terms0["H"])))
 
 
 def resampled_dynamic_state(rec, grids):
     st = rec.state
-    B0 = es.basis(len(st.r), rec.settings.q, rec.settings.n)
-    prof = es.SpectralProfile(B0, st.r, st.z, np.zeros(len(st.r)))
+    B0 = basis(len(st.r), rec.settings.q, rec.settings.n)
+    prof = SpectralProfile(B0, st.r, st.z, np.zeros(len(st.r)))
     out = []
     for N in grids:
-        B = es.basis(N, rec.settings.q, rec.settings.n)
+        B = basis(N, rec.settings.q, rec.settings.n)
         r, z = prof.r_theta(B.theta), prof.z_theta(B.theta)
         out.append(frame_numbers(B, r, z, rec.bond)[1])
         log(f"  dynamic state, N = {N}: co-moving {out[-1]['comoving']:.2e} |U|, "
@@ -72,13 +82,13 @@ def resampled_dynamic_state(rec, grids):
 
 
 def steady_state_on_evolve_grids(path, delta, bond, grids):
-    """The stationary state put on evolve grids of N nodes (tether.evolve.initial_state:
+    """The stationary state put on evolve grids of N nodes (tether.evolve.initial.initial_state:
     sampled, equidistributed, centred) and given the evolve's own tension solve."""
     out = []
     for N in grids:
         s = EvolveSettings(N=N)
         st = initial_state(delta, path, s)
-        out.append(frame_numbers(es.basis(N, s.q, s.n), st.r, st.z, bond)[1])
+        out.append(frame_numbers(basis(N, s.q, s.n), st.r, st.z, bond)[1])
         log(f"  stationary state, N = {N}: co-moving {out[-1]['comoving']:.2e} |U|, "
             f"shape rate {out[-1]['shape_rate']:.3f}, U = {out[-1]['velocity']:.9g}")
     return out
@@ -89,17 +99,17 @@ class Transfer:
 
     def __init__(self, rec):
         st = rec.state
-        self.B = es.basis(len(st.r), rec.settings.q, rec.settings.n)
+        self.B = basis(len(st.r), rec.settings.q, rec.settings.n)
         self.frame = Frame(self.B, st.r, st.z, rec.bond, 0.0)
         self.U = self.frame.diagnostics()["velocity"]
-        self.prof = es.SpectralProfile(self.B, st.r, st.z, self.frame.gamma)
+        self.prof = SpectralProfile(self.B, st.r, st.z, self.frame.gamma)
         self.length = self.prof.length
 
     def values(self, sigma):
         p = self.prof
         t = p.theta_of_s(np.asarray(sigma).ravel() * self.length)
-        r = [p._sin(t, k) for k in range(4)]
-        z = [es._cos_series_eval(p.az, t, k) for k in range(4)]
+        r = [p.r_theta(t, k) for k in range(4)]
+        z = [p.z_theta(t, k) for k in range(4)]
         g = np.hypot(r[1], z[1])
         psi = np.arctan2(z[1], r[1])
         psi = np.where(psi < -0.5 * np.pi, psi + 2 * np.pi, psi)
@@ -116,22 +126,22 @@ class Transfer:
         y[:, se.H] = -0.5 * (c_m + c_phi)
         with np.errstate(invalid="ignore"):
             y[:, se.Q] = -0.5 * r[0] * (dc_m + dc_phi)
-        y[:, se.GAMMA] = es._cos_series_eval(p.ag, t)
+        y[:, se.GAMMA] = p.gamma_theta(t)
         return y.reshape(np.shape(sigma) + (se.N_COMP,))
 
     def dynamic_traction(self, sigma):
         """(Df_r, Df_z) of the time stepper at sigma (its Fourier series)."""
         B, fr = self.B, self.frame
         t = self.prof.theta_of_s(np.asarray(sigma).ravel() * self.length)
-        dfr = np.sin(np.outer(t, B.k_sin)) @ es.sin_coefficients(B, fr.Df[:B.N])
-        dfz = np.cos(np.outer(t, B.k_cos)) @ es.cos_coefficients(B, fr.Df[B.N:])
+        dfr = np.sin(np.outer(t, B.k_sin)) @ sin_coefficients(B, fr.Df[:B.N])
+        dfz = np.cos(np.outer(t, B.k_cos)) @ cos_coefficients(B, fr.Df[B.N:])
         return dfr, dfz
 
     def mesh_state(self, settings, max_rounds=12):
         breaks = np.linspace(0.0, 1.0, 49)
         for _ in range(max_rounds):
             mesh, ends, nodes = self._build(breaks, settings.n)
-            new = steady.adapted_breaks(mesh, nodes, settings)
+            new = adapted_breaks(mesh, nodes, settings)
             if new is None:
                 return mesh, ends, nodes
             breaks = new
@@ -166,13 +176,13 @@ class Transfer:
 
 
 def transfer_numbers(rec, delta):
-    settings = steady.SteadySettings()
+    settings = SteadySettings()
     tr = Transfer(rec)
     mesh, ends, nodes = tr.mesh_state(settings)
     U, L = tr.U, tr.length
     lay = Layout(mesh, se.N_COMP, se.N_PARAM)
     X = lay.join(ends, nodes, np.array([L, U, 0.0]))
-    t_n, t_tau, _, _, mer = steady.rigid_traction_at_nodes(mesh, X)
+    t_n, t_tau, _, _, mer = rigid_traction_at_nodes(mesh, X)
     # the dynamic traction on the collocation mesh: velocity and difference to U t_rig
     dfr, dfz = tr.dynamic_traction(mesh.nodes)
     u = single_layer_matrix(mer) @ np.concatenate([dfr, dfz])
@@ -194,18 +204,18 @@ def transfer_numbers(rec, delta):
         defects[se.COMPONENTS[comp]] = dict(
             max_defect=float(np.max(np.abs(dv - F[..., comp]))),
             max_rhs=float(np.max(np.abs(F[..., comp]))))
-    seed = steady.SteadyState(delta=delta, bond=rec.bond, breaks=mesh.breaks, n=mesh.n,
+    seed = SteadyState(delta=delta, bond=rec.bond, breaks=mesh.breaks, n=mesh.n,
                               X=lay.join(ends, nodes, np.array([L, U, c])),
                               t_n=t_n, t_tau=t_tau)
     t0 = time.perf_counter()
     try:
-        st = steady.solve_state(delta, rec.bond, seed=seed, settings=settings)
+        st = solve_state(delta, rec.bond, seed=seed, settings=settings)
         outcome = f"converged: U = {st.velocity:.9g}"
-    except steady.ConvergenceError as exc:
+    except ConvergenceError as exc:
         outcome = f"no convergence: {str(exc)[:200]}"
     out = dict(panels=mesh.n_panels, area_error=float(ends[-1, se.AREA]
                                                        / (4 * np.pi + delta) - 1),
-               volume_error=float(ends[-1, se.VOL] / steady.VOLUME - 1),
+               volume_error=float(ends[-1, se.VOL] / scene.VOLUME - 1),
                comoving_on_collocation_mesh=float(comoving),
                max_tangential_traction_defect=float(np.max(tau_defect)),
                max_tangential_traction=float(np.max(np.abs(df_tau))),
@@ -220,7 +230,7 @@ def transfer_numbers(rec, delta):
 
 def state_numbers(rec):
     ev = Evolver(rec.delta, rec.bond, rec.state, rec.settings)
-    ev._frame()
+    ev.frame()
     d, m = ev.last_diag, measurements(ev)
     return dict(time=rec.state.t, velocity=d["velocity"], tether_radius=m["tether_radius"],
                 tether_length=m["tether_length"], daughter_radius=m["daughter_radius"],

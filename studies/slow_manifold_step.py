@@ -1,12 +1,12 @@
 """What limits the time step on the slow manifold of the Fig. 1 run (docs/dynamics.md).
 
-Usage: python benchmarks/slow_manifold_step.py --evolve data/evolve/fig1_continued.h5
+Usage: python studies/slow_manifold_step.py --evolve data/evolve/fig1_continued.h5
            --out data/benchmarks/slow_manifold_step.json [--kernel-derivative]
 
 From the final state of --evolve (Delta = 0.97, Bo = 490, t = 2: the slow drift toward the
 stationary state, where the run takes steps of ~1.5e-3 for 5 minutes per time unit):
 
-1. The ROS2 error estimate max_j |e . n| of one trial step (tether.evolve) against the step
+1. The ROS2 error estimate max_j |e . n| of one trial step (tether.evolve.stepper) against the step
    size h, and the node where it peaks (r, z, the larger principal curvature there).
 2. The true local error: one step of h against 2, 4 and 8 fixed substeps (no remeshing),
    max normal difference to the 8-substep result.  Its order in h says whether the
@@ -38,10 +38,14 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tether import code_version  # noqa: E402
-from tether.evolve import stepper as ev_mod  # noqa: E402
-from tether.evolve import spectral as es  # noqa: E402
 from tether.atomic import atomic_output  # noqa: E402
-from tether.bie.single_layer import single_layer_matrix  # noqa: E402
+from tether.evolve.files import read_record  # noqa: E402
+from tether.evolve.frame import Frame  # noqa: E402
+from tether.evolve.mechanics import grid_velocity, kernel_derivative  # noqa: E402
+from tether.evolve.scheme import ROS2  # noqa: E402
+from tether.evolve.settings import EvolveError  # noqa: E402
+from tether.evolve.spectral import basis  # noqa: E402
+from tether.evolve.stepper import Evolver  # noqa: E402
 
 STEPS = (7.5e-4, 1.5e-3, 3e-3, 6e-3, 1e-2, 3e-2, 1e-1)
 
@@ -50,24 +54,14 @@ def log(msg):
     print(msg, file=sys.stderr, flush=True)
 
 
-def trial_error(fr, X0, h, bond, jacobian=None):
-    """Normal error estimate of one ROS2 trial step of size h from frame ``fr``."""
+def trial_error(fr, X0, h, bond):
+    """Normal error estimate of one ROS2 trial step of size h from frame ``fr`` (its
+    W-method Jacobian, with the frame's ``jacobian_correction`` if it has one)."""
     B = fr.B
     N = B.N
-    saved = None
-    if jacobian is not None:
-        saved = fr.jacobian()
-        fr._Z, fr._DZ = jacobian
-        fr._lu = {}
-    c = ev_mod.ROS_G * h
-    k1 = fr.stage_solve(c, fr.u)
-    X1 = X0 + h * k1
-    fr1 = ev_mod.Frame(B, X1[:N], X1[N:], bond, 0.0)
-    k2 = fr.stage_solve(c, fr1.u - 2.0 * k1)
-    if saved is not None:
-        fr._Z, fr._DZ = saved
-        fr._lu = {}
-    e = 0.5 * h * (k1 + k2)
+    c = ROS2.gamma * h
+    _, e = ROS2.step(lambda v: fr.stage_solve(c, v),
+                     lambda X: Frame(B, X[:N], X[N:], bond, 0.0).u, X0, h, fr.u)
     en = np.abs(e[:N] * fr.terms0["n_r"] + e[N:] * fr.terms0["n_z"])
     i = int(np.argmax(en))
     kappa = max(abs(fr.terms0["c_m"][i]), abs(fr.terms0["c_phi"][i]))
@@ -78,12 +72,12 @@ def trial_error(fr, X0, h, bond, jacobian=None):
 def substep_errors(rec, h, counts=(1, 2, 4, 8)):
     """One step of h against substeps (fixed steps, no remeshing): max normal difference."""
     st0 = rec.state
-    B = es.basis(st0.N, rec.settings.q, rec.settings.n)
-    fr = ev_mod.Frame(B, st0.r, st0.z, rec.bond, 0.0)
+    B = basis(st0.N, rec.settings.q, rec.settings.n)
+    fr = Frame(B, st0.r, st0.z, rec.bond, 0.0)
     ends = []
     for m in counts:
         s = dataclasses.replace(rec.settings, fixed_dt=h / m, remesh=False, adapt_N=False)
-        evo = ev_mod.Evolver(rec.delta, rec.bond, copy.deepcopy(st0), s)
+        evo = Evolver(rec.delta, rec.bond, copy.deepcopy(st0), s)
         for _ in range(m):
             evo.step()
         ends.append((evo.state.r.copy(), evo.state.z + evo.state.z_offset))
@@ -98,7 +92,7 @@ def substep_errors(rec, h, counts=(1, 2, 4, 8)):
 
 def loose_run(rec, tol, steps=40, n_max=704):
     s = dataclasses.replace(rec.settings, tol=tol, N_max=n_max)
-    evo = ev_mod.Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s)
+    evo = Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s)
     rows, message = [], None
     try:
         for _ in range(steps):
@@ -106,29 +100,9 @@ def loose_run(rec, tol, steps=40, n_max=704):
             d = evo.last_diag
             rows.append(dict(h=h, shape_rate=d["shape_rate"], N=evo.state.N,
                              velocity=d["velocity"]))
-    except ev_mod.EvolveError as exc:
+    except EvolveError as exc:
         message = str(exc)
     return dict(tol=tol, steps=rows, stopped=message, guard_rejections=evo.guard_rejections)
-
-
-def grid_velocity(B, X, Df):
-    """S_g(X) Df: the grid velocity of the fixed grid traction Df on the shape X = [r; z]."""
-    N = B.N
-    mer = es.meridian(B, X[:N], X[N:])
-    return es.grid_single_layer(B, single_layer_matrix(mer)) @ Df
-
-
-def kernel_derivative(B, r, z, Df, eps=1e-7):
-    """K = d(S_g(r, z) Df)/d(r, z) at fixed grid traction Df, one-sided differences."""
-    N = B.N
-    X0 = np.concatenate([r, z])
-    u0 = grid_velocity(B, X0, Df)
-    K = np.empty((2 * N, 2 * N))
-    for j in range(2 * N):
-        X = X0.copy()
-        X[j] += eps
-        K[:, j] = (grid_velocity(B, X, Df) - u0) / eps
-    return K
 
 
 def kernel_derivative_check(B, r, z, Df, columns, K):
@@ -141,7 +115,8 @@ def kernel_derivative_check(B, r, z, Df, columns, K):
         Xp, Xm = X0.copy(), X0.copy()
         Xp[j] += 1e-6
         Xm[j] -= 1e-6
-        central = (grid_velocity(B, Xp, Df) - grid_velocity(B, Xm, Df)) / 2e-6
+        central = (grid_velocity(B, Xp[:N], Xp[N:], Df)
+                   - grid_velocity(B, Xm[:N], Xm[N:], Df)) / 2e-6
         rows.append(dict(column=int(j), node=int(j % N), coordinate="r" if j < N else "z",
                          relative_difference=float(np.abs(K[:, j] - central).max()
                                                    / np.abs(central).max())))
@@ -155,26 +130,13 @@ def with_kernel_derivative(rec, fr, X0):
     N = fr.B.N
     check = kernel_derivative_check(fr.B, fr.r, fr.z, fr.Df,
                                     (N - 1, N - 4, N - 37, 2 * N - 1, 2 * N - 37), K)
-    Z, DZ = fr.jacobian()
-    W = (Z + K, DZ + fr.Div @ K)
-    errors = [trial_error(fr, X0, h, rec.bond, jacobian=W) for h in STEPS]
+    Z, _ = fr.jacobian()
+    fr_k = Frame(fr.B, fr.r, fr.z, fr.bond, 0.0, jacobian_correction=K)
+    errors = [trial_error(fr_k, X0, h, rec.bond) for h in STEPS]
     # five steps with K in the Jacobian (fixed N, so K stays conformable)
     s = dataclasses.replace(rec.settings, adapt_N=False)
-    evo = ev_mod.Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s)
-    orig = ev_mod.Frame.jacobian
-
-    def jacobian(self):
-        if not hasattr(self, "_J"):
-            orig(self)
-            self._Z = self._Z + K
-            self._DZ = self._DZ + self.Div @ K
-        return self._Z, self._DZ
-
-    ev_mod.Frame.jacobian = jacobian
-    try:
-        hs = [evo.step() for _ in range(5)]
-    finally:
-        ev_mod.Frame.jacobian = orig
+    evo = Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s, jacobian_correction=K)
+    hs = [evo.step() for _ in range(5)]
     return dict(seconds=seconds, difference_check=check, norm2_K=float(np.linalg.norm(K, 2)),
                 norm2_frozen=float(np.linalg.norm(Z, 2)), errors=errors,
                 five_steps=dict(h=hs, guard_rejections=evo.guard_rejections,
@@ -188,10 +150,10 @@ def main(argv=None):
     p.add_argument("--kernel-derivative", action="store_true")
     a = p.parse_args(argv)
     t_start = time.perf_counter()
-    rec = ev_mod.read_record(a.evolve)
+    rec = read_record(a.evolve)
     st = rec.state
-    B = es.basis(st.N, rec.settings.q, rec.settings.n)
-    fr = ev_mod.Frame(B, st.r, st.z, rec.bond, 0.0)
+    B = basis(st.N, rec.settings.q, rec.settings.n)
+    fr = Frame(B, st.r, st.z, rec.bond, 0.0)
     X0 = np.concatenate([st.r, st.z])
     out = dict(source=a.evolve, time=st.t, N=st.N, step_in_run=st.dt,
                tol_in_run=rec.settings.tol, version=code_version())

@@ -1,0 +1,151 @@
+"""Everything at one shape of the time stepper: single layer, tension, velocity, the
+W-method's Jacobian and stage solves, and the diagnostics of the shape."""
+import numpy as np
+import scipy.linalg
+
+from ..bie.quadrature import differentiation_matrix, gauss_legendre
+from ..bie.single_layer import single_layer_matrix
+from .mechanics import divergence_operator, grid_single_layer, meridian, shape_terms, \
+    tension_operator
+from .settings import EvolveError
+
+
+class Frame:
+    """Everything at one shape: single layer, tension solve, velocity and diagnostics."""
+
+    def __init__(self, B, r, z, bond, zref, gauge="none", jacobian_correction=None):
+        self.B, self.r, self.z, self.bond, self.zref = B, r, z, bond, zref
+        self.jacobian_correction = jacobian_correction
+        N = B.N
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(z))):
+            raise EvolveError("non-finite node coordinates")
+        self.terms0 = shape_terms(B, r, z, np.zeros(N), bond, zref)
+        self.mer = meridian(B, r, z)
+        self.S_gl = single_layer_matrix(self.mer)
+        self.Sg = grid_single_layer(B, self.S_gl)
+        self.T = tension_operator(B, self.terms0)
+        self.Div = divergence_operator(B, r, self.terms0)
+        self.SgT = self.Sg @ self.T
+        self.A = self.Div @ self.SgT
+        self.gauge = gauge
+        self.w_area = 2.0 * np.pi * r * self.terms0["g"] * B.w_odd
+        F = self.terms0["Df"]
+        rhs = -self.Div @ (self.Sg @ F)
+        self.gamma = self._solve_tension(rhs)
+        self.Df = F + self.T @ self.gamma
+        self.u = self.Sg @ self.Df
+        if not np.all(np.isfinite(self.u)):
+            raise EvolveError("non-finite velocity (tension solve failed)")
+        self._lu = {}
+
+    def _solve_tension(self, rhs):
+        if self.gauge == "mean":
+            N = self.B.N
+            K = np.zeros((N + 1, N + 1))
+            K[:N, :N] = self.A
+            K[:N, N] = self.w_area
+            K[N, :N] = self.w_area
+            return np.linalg.solve(K, np.concatenate([rhs, [0.0]]))[:N]
+        return np.linalg.solve(self.A, rhs)
+
+    # -- diagnostics
+    def diagnostics(self):
+        """Velocity U of the centroid, co-moving velocity, shape-change rate, divergence,
+        energy, area, volume, length, neck radius, centroid of this shape."""
+        B, mer = self.B, self.mer
+        N, M = B.N, B.M
+        t = self.terms0
+        ur, uz = self.u[:N], self.u[N:]
+        Dfgl = np.concatenate([B.Es0 @ self.Df[:N], B.Ec0 @ self.Df[N:]])
+        ugl = self.S_gl @ Dfgl
+        nr, nz = mer.normal
+        w = (2.0 * np.pi * mer.r * mer.ds).ravel()
+        un = ugl[:M] * nr.ravel() + ugl[M:] * nz.ravel()
+        vol = mer.volume()
+        U = float(np.sum(w * mer.z.ravel() * un) / vol)
+        sigma_grid = np.abs(ur * t["n_r"] + (uz - U) * t["n_z"])
+        sigma = float(np.max(sigma_grid))
+        shape_rate = float(np.max(sigma_grid * np.maximum(np.abs(t["c_m"]),
+                                                          np.abs(t["c_phi"]))))
+        resid = float(max(np.max(np.abs(ur)), np.max(np.abs(uz - U))))
+        div = float(np.max(np.abs(self.Div @ self.u)))
+        # independent check between the grid nodes: div_s of the single-layer velocity at
+        # the Gauss-Legendre nodes (per-panel spectral derivative, no grid interpolation)
+        D = differentiation_matrix(B.n)
+        ur_gl, uz_gl = ugl[:M].reshape(mer.r.shape), ugl[M:].reshape(mer.r.shape)
+        tr, tz = mer.tangent
+        div_gl = (tr * (ur_gl @ D.T) + tz * (uz_gl @ D.T)) / mer.speed + ur_gl / mer.r
+        div_gl = float(np.max(np.abs(div_gl)))
+        H_gl = B.Ec0 @ self.terms0["H"]
+        energy = float(2.0 * np.sum(H_gl ** 2 * w))
+        return dict(velocity=U, sigma=sigma, shape_rate=shape_rate, rigid_residual=resid,
+                    divergence=div,
+                    divergence_gl=div_gl,
+                    bending_energy=energy, area=mer.area(), volume=vol,
+                    length=float(np.sum(mer.ds)), min_radius=min_radius(mer),
+                    zc=float(np.pi * np.sum(gl_weights(B) * mer.r.ravel() ** 2 * mer.z.ravel()
+                                            * mer.dz.ravel()) / vol))
+
+    # -- W-method stage solves
+    def jacobian(self):
+        """(Z, Div Z): the W-method's velocity Jacobian at fixed tension, Z = S_g dDf/dX
+        with the kernel frozen, plus ``jacobian_correction`` K if given (Z + K, Div Z +
+        Div K), and its divergence."""
+        if not hasattr(self, "_J"):
+            self._J = shape_terms(self.B, self.r, self.z, self.gamma, self.bond,
+                                  self.zref, with_jacobian=True)["jacobian"]
+            self._Z = self.Sg @ self._J
+            self._DZ = self.Div @ self._Z
+            K = self.jacobian_correction
+            if K is not None:
+                self._Z = self._Z + K
+                self._DZ = self._DZ + self.Div @ K
+        return self._Z, self._DZ
+
+    def stage_lu(self, c):
+        """LU factors (and row scaling) of the saddle-point stage matrix for c = g h."""
+        if c not in self._lu:
+            Z, DZ = self.jacobian()
+            N = self.B.N
+            extra = 1 if self.gauge == "mean" else 0
+            K = np.zeros((3 * N + extra, 3 * N + extra))
+            K[:2 * N, :2 * N] = np.eye(2 * N) - c * Z
+            K[:2 * N, 2 * N:3 * N] = -c * self.SgT
+            K[2 * N:3 * N, :2 * N] = DZ
+            K[2 * N:3 * N, 2 * N:3 * N] = self.A
+            if extra:
+                K[2 * N:3 * N, 3 * N] = self.w_area
+                K[3 * N, 2 * N:3 * N] = self.w_area
+            scale = 1.0 / np.max(np.abs(K), axis=1)
+            self._lu = {c: (scipy.linalg.lu_factor(K * scale[:, None], check_finite=False),
+                            scale)}
+        return self._lu[c]
+
+    def stage_solve(self, c, v):
+        """The stage velocity k of (I - c W) k = v with the tension increment solved with
+        it (the saddle-point system of :mod:`tether.evolve.stepper`)."""
+        lu, scale = self.stage_lu(c)
+        N = self.B.N
+        rhs = np.zeros(len(scale))
+        rhs[:2 * N] = v
+        return scipy.linalg.lu_solve(lu, rhs * scale, check_finite=False)[:2 * N]
+
+
+
+def gl_weights(B):
+    """Gauss-Legendre weights of all panel nodes of the basis B, flat (M,)."""
+    return np.tile(gauss_legendre(B.n)[1], B.P)
+
+
+def min_radius(mer):
+    """Smallest local minimum of r(s) away from the poles (the neck), else NaN."""
+    r = mer.r.ravel()
+    i = np.nonzero((r[1:-1] < r[:-2]) & (r[1:-1] <= r[2:]))[0] + 1
+    return float(np.min(r[i])) if len(i) else float("nan")
+
+
+
+def centroid(B, mer):
+    """Height of the volume centroid, pi Int r^2 z dz / V, of the meridian ``mer``."""
+    return float(np.pi * np.sum(gl_weights(B) * mer.r.ravel() ** 2 * mer.z.ravel()
+                                * mer.dz.ravel()) / mer.volume())
