@@ -20,7 +20,7 @@ from tether.steady.files import read_attrs
 from tether.surface.membrane import bending_energy, traction_jump
 from tether.steady.solve import solve_state
 
-from conftest import observed_order
+from helpers import observed_order
 
 
 # ---------------------------------------------------------------------------- spectral core
@@ -167,7 +167,7 @@ def test_long_time_limit_matches_the_stationary_solver():
     rec, ev = evolve(0.93, bo, "prolate", settings=s, snapshot_times=[])
     assert rec.stationary
     U = ev.last_diag["velocity"]
-    assert abs(U / st.velocity - 1.0) < 1e-5          # issue target: 1e-4
+    assert abs(U / st.velocity - 1.0) < 1e-5          # target: 1e-4
     assert abs(ev.last_diag["length"] / st.length - 1.0) < 1e-4
     assert rec.area_drift < 1e-6 and rec.volume_drift < 1e-6 and rec.max_div < 1e-8
 

@@ -11,7 +11,7 @@ from tether.analysis.measure import measure, profile_from_state
 from tether.steady.solve import solve_state
 from tether.steady.state import SteadySettings
 
-# the root attributes promised by io.py's docstring (and the interface)
+# the root attributes promised by tether.steady.files's docstring (an interface)
 ROOT_ATTRS = ("delta", "bo", "velocity", "tether_radius", "tether_length", "mother_radius",
               "daughter_radius", "junction_tension", "daughter_tension", "aspect_ratio",
               "area_rel_error", "volume_rel_error", "residual", "n_nodes", "wall_seconds",
@@ -97,7 +97,7 @@ def test_meridian_datasets_from_the_front_pole(tmp_path, solved):
     ends, nodes, _ = state.split()
     assert g[0] == ends[0, se.GAMMA] and g[-1] == ends[-1, se.GAMMA]
     assert np.array_equal(g[1:n + 1], nodes[0, :, se.GAMMA])
-    # at a finite Bo the front (bottom) is the most tense (friction, BRIEF.md section 4)
+    # at a finite Bo the front (bottom) is the most tense (friction, docs/theory.md)
     assert g[0] > g[-1]
 
 

@@ -14,7 +14,7 @@ from tether.steady.collocation import (Layout, Mesh, collocation_jacobian, collo
                                 integration_matrix)
 from tether.bie.quadrature import gauss_legendre
 
-from conftest import observed_order
+from helpers import observed_order
 
 
 @pytest.mark.parametrize("n", [1, 2, 4, 8, 16])

@@ -6,7 +6,7 @@ from tether.bie.exact import ellipsoid_traction, hadamard_velocity, sphere_flow,
 from tether.surface.shapes import sphere, spheroid
 from tether.bie.single_layer import far_factor, single_layer_matrix, single_layer_velocity
 
-from conftest import observed_order
+from helpers import observed_order
 
 
 def _stack(fr, fz):

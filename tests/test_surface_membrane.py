@@ -4,7 +4,7 @@ References: the sphere (closed form), the prolate spheroid (closed-form curvatur
 and Lap_s H from a symbolic derivation evaluated in 30-digit arithmetic, independent of the
 panel code), a capsule (cylinder with hemispherical caps) and slender spheroids for the
 tether balance gamma = 1/(2 a^2).  Orders under h-refinement are fitted with
-conftest.observed_order.
+helpers.observed_order.
 """
 from functools import lru_cache
 
@@ -18,7 +18,7 @@ from tether.surface.meridian import Meridian
 from tether.bie.quadrature import gauss_legendre
 from tether.surface.shapes import graded_breaks, sphere, spheroid
 
-from conftest import observed_order
+from helpers import observed_order
 
 
 # ------------------------------------------------------------------ references

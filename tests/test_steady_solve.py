@@ -20,7 +20,7 @@ from tether.analysis.measure import measure, profile_from_state
 from tether.surface.meridian import Meridian
 from tether.surface.shapes import spheroid
 
-from conftest import observed_order
+from helpers import observed_order
 
 MEASURED = ("tether_radius", "tether_length", "daughter_radius", "junction_tension",
             "daughter_tension", "mother_radius")
@@ -41,7 +41,7 @@ def bo100():
 # ------------------------------------------------------------------ (a) sphere limit
 def test_sphere_limit():
     # As Delta -> 0 the vesicle settles like a rigid sphere: U -> -(2/9) Bo and
-    # gamma = gamma0 - (Bo/3) z (BRIEF.md section 4).  The deformation amplitude scales as
+    # gamma = gamma0 - (Bo/3) z (docs/theory.md).  The deformation amplitude scales as
     # sqrt(Delta) (excess area ~ amplitude^2) and the corrections are first order in it.
     # measured at Bo = 10, Delta = 0.02, 0.01, 0.005: |U/U_sphere - 1| = 1.13e-2, 8.2e-3,
     # 5.9e-3 (order 0.47 in Delta); |slope/(-Bo/3) - 1| = 8.8e-3, 6.0e-3, 4.2e-3 (order 0.53);
@@ -230,7 +230,7 @@ def test_mesh_convergence_at_the_tethered_state(tethered_states):
         vals[tol] = np.array([st.velocity] + [m[k] for k in MEASURED])
         assert st.info["force_balance_error"] < 1e-10
         assert st.info["area_rel_error"] < 1e-12 and st.info["volume_rel_error"] < 1e-12
-        # A and V from the node positions alone (the target 1e-10): measured 2.9e-13
+        # A and V from the node positions alone (the target 1e-10): measured 2.9e-13
         # and 9.2e-14 at mesh_tol 1e-8, 1e-16 at 1e-12
         mer = st.meridian()
         nodes_only = Meridian.from_nodes(mer.r, mer.z, validate=False)
@@ -240,7 +240,7 @@ def test_mesh_convergence_at_the_tethered_state(tethered_states):
     assert panels == sorted(panels) and panels[0] < panels[-1]
     d_coarse = np.abs(vals[tols[0]] / vals[tols[-1]] - 1)
     d_fine = np.abs(vals[tols[1]] / vals[tols[-1]] - 1)
-    assert np.all(d_fine < 1e-6), d_fine          # the target is 1e-5
+    assert np.all(d_fine < 1e-6), d_fine          # the target is 1e-5
     assert np.all(d_coarse < 1e-6), d_coarse
     # the differences shrink or sit at the floor of ~1e-10
     assert np.all((d_fine <= d_coarse) | (d_fine < 1e-10)), (d_coarse, d_fine)

@@ -6,7 +6,7 @@ from tether.bie.exact import ellipsoid_traction, spheroid_drag
 from tether.bie.rigid import rigid_traction
 from tether.surface.shapes import sphere, spheroid
 
-from conftest import observed_order
+from helpers import observed_order
 
 
 def test_rigid_sphere_uniform_traction_and_stokes_drag():
@@ -21,7 +21,7 @@ def test_rigid_sphere_uniform_traction_and_stokes_drag():
                                      (10.0, 1e-10), (50.0, 1e-10), (100.0, 1e-9),
                                      (200.0, 1e-8)])
 def test_prolate_spheroid_drag(ar, tol):
-    # tolerances: the targets (1e-10 up to AR 10, 1e-8 at AR 200); the
+    # tolerances: the targets (1e-10 up to AR 10, 1e-8 at AR 200); the
     # measured errors are near 1e-15 (BENCHMARKS.md)
     res = rigid_traction(spheroid(1.0, 1.0 / ar))
     exact = spheroid_drag(1.0, 1.0 / ar)

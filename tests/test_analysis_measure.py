@@ -23,7 +23,7 @@ from scipy.special import softmax
 
 from tether.analysis.measure import TETHER_FIELDS, Profile, measure
 
-from conftest import observed_order
+from helpers import observed_order
 
 
 def level_set_profile(parts, z_front, eps, gamma=None, c_m_rear=np.nan, samples=4000):

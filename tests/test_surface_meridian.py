@@ -5,7 +5,7 @@ import pytest
 from tether.surface.meridian import Meridian, MeridianError
 from tether.surface.shapes import sphere, spheroid
 
-from conftest import observed_order
+from helpers import observed_order
 
 
 def prolate_area(a, b):

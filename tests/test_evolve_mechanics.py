@@ -1,0 +1,85 @@
+"""The geometric derivative of the single layer on the Fourier grid, and the profile
+derivatives in the polar parameter."""
+import numpy as np
+import pytest
+
+from tether.evolve.frame import Frame
+from tether.evolve.initial import prolate_grid
+from tether.evolve.mechanics import grid_velocity, kernel_derivative
+from tether.evolve.profiles import SpectralProfile
+from tether.evolve.spectral import basis
+
+
+@pytest.fixture(scope="module")
+def prolate():
+    N = 32
+    B = basis(N)
+    r, z = prolate_grid(0.93, N)
+    fr = Frame(B, r, z, 50.0, 0.0)
+    return B, r, z, fr.Df, fr.u
+
+
+def test_grid_velocity_is_the_frames_velocity(prolate):
+    B, r, z, Df, u = prolate
+    assert np.max(np.abs(grid_velocity(B, r, z, Df) - u)) <= 1e-14 * np.max(np.abs(u))
+
+
+def test_kernel_derivative_identities(prolate):
+    # at fixed traction per area the velocity is invariant under a shift along z and
+    # scales like the shape (kernel ~ 1/length, area element ~ length^2): K e_z = 0 and
+    # K X = S(X) Df.  One-sided differences (eps 1e-7): measured 4e-6 and 9e-6 relative
+    B, r, z, Df, u = prolate
+    N = B.N
+    K = kernel_derivative(B, r, z, Df)
+    scale = np.max(np.abs(u))
+    shift = np.concatenate([np.zeros(N), np.ones(N)])
+    assert np.max(np.abs(K @ shift)) < 3e-5 * scale
+    assert np.max(np.abs(K @ np.concatenate([r, z]) - u)) < 3e-5 * scale
+    # and the error is that of the differences: ten times the step, ~ten times the defect
+    K6 = kernel_derivative(B, r, z, Df, eps=1e-6)
+    d7 = np.max(np.abs(K @ shift))
+    d6 = np.max(np.abs(K6 @ shift))
+    assert 3.0 < d6 / d7 < 30.0, (d6, d7)
+
+
+def test_kernel_derivative_against_central_differences(prolate):
+    B, r, z, Df, _ = prolate
+    N = B.N
+    K = kernel_derivative(B, r, z, Df)
+    X0 = np.concatenate([r, z])
+    for j in (0, N - 1, N + 5, 2 * N - 1):
+        Xp, Xm = X0.copy(), X0.copy()
+        Xp[j] += 1e-6
+        Xm[j] -= 1e-6
+        central = (grid_velocity(B, Xp[:N], Xp[N:], Df)
+                   - grid_velocity(B, Xm[:N], Xm[N:], Df)) / 2e-6
+        # measured <= 3.3e-6
+        assert np.max(np.abs(K[:, j] - central)) < 2e-5 * np.max(np.abs(central)), j
+
+
+def test_jacobian_correction_is_added_to_the_frozen_kernel_jacobian(prolate):
+    B, r, z, Df, _ = prolate
+    N = B.N
+    K = np.random.default_rng(3).standard_normal((2 * N, 2 * N))
+    plain = Frame(B, r, z, 50.0, 0.0)
+    corrected = Frame(B, r, z, 50.0, 0.0, jacobian_correction=K)
+    Z, DZ = plain.jacobian()
+    Zk, DZk = corrected.jacobian()
+    assert np.array_equal(Zk, Z + K)
+    assert np.array_equal(DZk, DZ + plain.Div @ K)
+
+
+def test_profile_derivatives_of_the_unit_sphere():
+    # r = sin(theta), z = -cos(theta): every derivative is known exactly; rounding grows
+    # like eps N^p with the order p (measured 2.2e-12 for p = 3)
+    B = basis(32)
+    th = B.theta
+    prof = SpectralProfile(B, np.sin(th), -np.cos(th), 2.0 + np.cos(2.0 * th))
+    t = np.linspace(0.0, np.pi, 7)
+    assert np.allclose(prof.r_theta(t), np.sin(t), atol=1e-14)
+    assert np.allclose(prof.r_theta(t, 1), np.cos(t), atol=1e-13)
+    assert np.allclose(prof.r_theta(t, 3), -np.cos(t), atol=1e-10)
+    assert np.allclose(prof.z_theta(t, 1), np.sin(t), atol=1e-13)
+    assert np.allclose(prof.z_theta(t, 2), np.cos(t), atol=1e-11)
+    assert np.allclose(prof.gamma_theta(t), 2.0 + np.cos(2.0 * t), atol=1e-14)
+    assert np.allclose(prof.gamma_theta(t, 1), -2.0 * np.sin(2.0 * t), atol=1e-12)
