@@ -1,6 +1,6 @@
 """Markdown summary of the boundary-integral work-precision CSV (for BENCHMARKS.md).
 
-For each aspect ratio and variant: the cheapest run that meets the issue's target
+For each aspect ratio and variant: the cheapest run that meets the target
 (drag error <= 1e-10 for AR <= 10, <= 1e-8 beyond), and the most accurate run.
 Usage: python benchmarks/summarize_bie.py data/benchmarks/bie_work_precision.csv OUT.md
 """

@@ -56,7 +56,7 @@ def main(pdf, png, evolve, steady, times=None, relative_velocity=False):
     ax1 = fig.add_axes([0.07, 0.07, width, 0.22])
     if relative_velocity:
         ax1.semilogy(hist["time"], np.abs(hist["velocity"] / sa["velocity"] - 1.0), "k", lw=1)
-        ax1.axhline(1e-4, color="C3", ls="--", lw=0.8)      # the target
+        ax1.axhline(1e-4, color="C3", ls="--", lw=0.8)      # the target
         ax1.set_ylabel("|U / U_steady - 1|")
     else:
         ax1.plot(hist["time"], hist["velocity"], "k", lw=1)

@@ -5,8 +5,8 @@ Usage: python studies/long_time_comparison.py --evolve RUN.h5 --steady STATE.h5
 
 RUN.h5 is a `tether evolve` run from the prolate spheroid to stationarity; STATE.h5 is the
 `tether steady` state at the same (Delta, Bo).  Both files carry the measurements of
-tether.analysis.measure under the same attribute names.  Compared, as relative differences, against
-these targets:
+tether.analysis.measure under the same attribute names.  Compared, as relative
+differences, against these targets:
 
     velocity U            1e-4
     tether_radius r       1e-3

@@ -19,7 +19,7 @@ meshes.)  The system is equilibrated (row, then column max-norm scaling), factor
 by LU and solved with iterative refinement; the refinement steps and the final residual
 are recorded.
 
-The traction t_rig is the force per area the fluid exerts on the body (BRIEF.md section 4,
+The traction t_rig is the force per area the fluid exerts on the body (docs/theory.md,
 t = -(3/2) e_z on the unit sphere); ``drag = -Int t_z dS`` (6 pi for the unit sphere).
 The rigid-body velocity U of a vesicle then follows from force balance, U = -Bo V / D.
 """

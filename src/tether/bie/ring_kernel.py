@@ -1,7 +1,7 @@
 r"""Free-space Stokeslet integrated over a ring: the axisymmetric single-layer kernel (numba).
 
 A point force density f = f_r e_r + f_z e_z spread uniformly on the ring of radius ``r`` at
-height ``z`` induces at the target (r0, z0) the velocity (BRIEF.md, section 2)
+height ``z`` induces at the target (r0, z0) the velocity (docs/theory.md)
 
     u_a(r0, z0) = -(1/(8 pi)) * M_ab(r0, z0; r, z) f_b,
     M_ab = r * Int_0^{2 pi} G_ab dphi,     G_ij = delta_ij/|d| + d_i d_j/|d|^3,

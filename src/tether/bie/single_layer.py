@@ -1,12 +1,12 @@
 r"""Axisymmetric Stokes single-layer potential on a panelled meridian (numba).
 
 Computes, for a traction-jump density Df = (Df_r, Df_z) given at the Gauss-Legendre nodes
-of a :class:`~tether.meridian.Meridian`, the velocity (BRIEF.md, section 2)
+of a :class:`~tether.surface.meridian.Meridian`, the velocity (docs/theory.md)
 
     u(x0) = -(1/(8 pi)) Int_S G(x0, x) . Df(x) dS(x)
           = -(1/(8 pi)) Int M(x0; x(s)) . Df(s) ds,
 
-with M the ring kernel of :mod:`tether.ring_kernel` (units: velocity kappa/(eta R0^2) for
+with M the ring kernel of :mod:`tether.bie.ring_kernel` (units: velocity kappa/(eta R0^2) for
 Df in kappa/R0^3).  The density is the degree n-1 interpolant on each panel (Nystrom).
 
 Quadrature, for a target x0 and a source panel of arclength h:
@@ -25,7 +25,7 @@ Quadrature, for a target x0 and a source panel of arclength h:
   touching u* integrate the logarithmic singularity exactly: the kernel is split as
   M = reg - ln(m1) lg (Cephes form of K and E), ln(m1) = ln((u-u*)^2) + smooth, and
   Int ln((u-u*)^2) g(u) du is done with the product weights of
-  :func:`tether.quadrature.log_endpoint_weights`.  Near the axis the first interval is
+  :func:`tether.bie.quadrature.log_endpoint_weights`.  Near the axis the first interval is
   shortened to ``C_AXIS`` r0 so that the smooth parts stay smooth (their scale is the
   distance 2 r0 to the mirror image of the target across the axis).
 

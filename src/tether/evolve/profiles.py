@@ -1,12 +1,12 @@
-"""A grid state as functions of arclength: r, z, psi, gamma for :mod:`tether.analysis.measure`
-and the sampled profiles of the output files."""
+"""A grid state as functions of arclength: r, z, psi, gamma for
+:mod:`tether.analysis.measure` and the sampled profiles of the output files."""
 import numpy as np
 
 from .spectral import cos_coefficients, cos_primitive, cos_series, sin_coefficients
 
 
 class SpectralProfile:
-    """r, z, psi, gamma as functions of arclength s of a grid state (for tether.measure)."""
+    """r, z, psi, gamma of a grid state as functions of arclength s (and of theta)."""
 
     def __init__(self, B, r, z, gamma):
         self.B = B

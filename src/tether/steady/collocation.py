@@ -2,8 +2,8 @@ r"""Gauss-Legendre collocation of first-order boundary-value problems on panels.
 
 Solves y'(sigma) = F(y(sigma), sigma, p) on [0, 1] split into panels, with unknown
 parameters p, by collocation at the n Gauss-Legendre nodes of every panel (the implicit
-Gauss Runge-Kutta method of order 2n at panel ends, n + 1 inside; the box scheme of
-BRIEF.md section 7 is its n = 1 member):
+Gauss Runge-Kutta method of order 2n at panel ends, n + 1 inside; the box scheme (the
+implicit midpoint rule on each panel) is its n = 1 member):
 
     Y_{k,i} = y_k + (h_k / 2) sum_j A_ij F(Y_{k,j}),     A_ij = Int_{-1}^{x_i} l_j(x) dx,
     y_{k+1} = y_k + (h_k / 2) sum_j w_j  F(Y_{k,j}),

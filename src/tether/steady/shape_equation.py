@@ -1,6 +1,6 @@
 r"""The stationary shape equations of a settling vesicle as a first-order system.
 
-BRIEF.md section 4: in the stationary state the membrane translates rigidly with velocity
+docs/theory.md: in the stationary state the membrane translates rigidly with velocity
 U e_z and the traction jump equals Df = U t_rig + c n, t_rig the rigid-body traction of the
 shape (unit velocity).  With Df = -f_m + Bo z n and
 f_m = {2 gamma H - [2 Lap_s H + 4 H (H^2 - K)]} n + grad_s gamma, the two components are

@@ -48,7 +48,7 @@ class SteadyState:
     bond: float
     breaks: np.ndarray
     n: int
-    X: np.ndarray               # collocation unknowns (see tether.collocation.Layout)
+    X: np.ndarray               # collocation unknowns (see tether.steady.collocation.Layout)
     t_n: np.ndarray             # rigid traction . n at the nodes (panels, n)
     t_tau: np.ndarray           # rigid traction . tau
     drag: float = np.nan

@@ -1,7 +1,7 @@
 r"""Membrane mechanics on a panelled meridian: curvatures, bending force, energy.
 
-From node values r, z on Gauss-Legendre panels (a :class:`~tether.meridian.Meridian`),
-by spectral differentiation on each panel (BRIEF.md sections 2-3):
+From node values r, z on Gauss-Legendre panels (a :class:`~tether.surface.meridian.Meridian`),
+by spectral differentiation on each panel (docs/theory.md):
 
     psi = atan2(z_s, r_s),  c_m = psi_s = (r_u z_uu - z_u r_uu) / |x_u|^3,
     c_phi = sin(psi) / r (never evaluated at the poles: nodes are interior),

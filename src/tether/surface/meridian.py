@@ -7,7 +7,7 @@ of r, z and of their u-derivatives define a polynomial of degree n - 1 per panel
 what the boundary-integral quadrature interpolates between nodes.  Panels may have any
 lengths (refined toward necks, tethers and poles).
 
-Conventions (BRIEF.md, section 3): tangent tau = (r', z') / |x'|, outward normal
+Conventions (docs/theory.md): tangent tau = (r', z') / |x'|, outward normal
 n = (z', -r') / |x'| (= (sin psi, -cos psi) with psi the tangent angle), area
 A = 2 pi Int r ds, volume V = pi Int r^2 z' ds.  Lengths in units of R0.
 """
