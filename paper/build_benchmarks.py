@@ -3,7 +3,7 @@
 The companion of paper/reproduction.md for the `benchmarks` target: the three
 work-precision studies (boundary integrals, stationary solver, time stepper) summarised
 from their CSVs, the hard-case table included verbatim, the Fig. 1 diagnosis, and (if
-given) the long-time comparison of benchmarks/long_time_comparison.py verbatim.  Every
+given) the long-time comparison of studies/long_time_comparison.py verbatim.  Every
 number is read from a file; nothing is typed by hand.  Usage:
 
     python paper/build_benchmarks.py OUT.md BIE.csv STEADY_WP.csv EVOLVE_WP.csv HARD.md

@@ -63,6 +63,14 @@ def number(name, low=None, strict=False):
 
 THREADS_HELP = ("numba and BLAS threads (default: all cores; BLAS variables already set in "
                 "the environment win)")
+
+
+def add_threads_argument(p):
+    """--threads, shared by every subcommand."""
+    p.add_argument("--threads", type=int_at_least("--threads", 1), default=None,
+                   help=THREADS_HELP)
+
+
 BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 

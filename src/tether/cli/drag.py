@@ -5,7 +5,7 @@ import json
 import time
 
 from .. import __version__
-from .common import THREADS_HELP, int_at_least, positive, set_threads
+from .common import add_threads_argument, int_at_least, positive, set_threads
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -27,8 +27,7 @@ def add_parser(sub):
                    "points of highest curvature (default 8); the output reports the total")
     p.add_argument("--order", type=int_at_least("--order", 4), default=16,
                    help="Gauss-Legendre nodes per panel (default 16)")
-    p.add_argument("--threads", type=int_at_least("--threads", 1), default=None,
-                   help=THREADS_HELP)
+    add_threads_argument(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
     return p

@@ -32,7 +32,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from .common import THREADS_HELP, add_case_arguments, int_at_least, number, set_threads
+from .common import add_case_arguments, add_threads_argument, int_at_least, number, \
+    set_threads
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -96,8 +97,7 @@ def add_parser(subparsers):
                    default=float("inf"), help="wall-clock cap in seconds")
     p.add_argument("--checkpoint-seconds", type=number("--checkpoint-seconds", 0.0,
                                                         strict=True), default=60.0)
-    p.add_argument("--threads", type=int_at_least("--threads", 1), default=None,
-                   help=THREADS_HELP)
+    add_threads_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
     return p

@@ -7,8 +7,8 @@ import logging
 import sys
 import time
 
-from .common import THREADS_HELP, InputError, add_case_arguments, int_at_least, number, \
-    set_threads
+from .common import InputError, add_case_arguments, add_threads_argument, int_at_least, \
+    number, set_threads
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -37,8 +37,7 @@ def add_parser(sub):
                    "state (default 1e-9; the first-kind traction solve is noisy at ~1e-10)")
     p.add_argument("--max-panels", type=int_at_least("--max-panels", 4), default=240,
                    help="refuse shapes that need more panels (default 240)")
-    p.add_argument("--threads", type=int_at_least("--threads", 1), default=None,
-                   help=THREADS_HELP)
+    add_threads_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
     return p

@@ -1,0 +1,1 @@
+"""Surfaces of revolution: panelled meridians, analytic test shapes, membrane mechanics."""
