@@ -21,7 +21,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.special import softmax
 
-from tether.analysis.measure import TETHER_FIELDS, Profile, measure
+from tether.analysis.measure import TETHER_FIELDS, Profile, _crossings, measure
 
 from helpers import observed_order
 
@@ -223,7 +223,6 @@ def test_tether_threshold_is_four_radii():
 
 # ------------------------------------------------------------------ robustness
 def test_crossings_at_grid_points_and_plateaus():
-    from tether.analysis.measure import _crossings
     s = np.linspace(0.0, 1.0, 11)              # 0.5 is a sample: f = 0 there exactly
     assert np.array_equal(_crossings(lambda x: np.asarray(x) - 0.5, s, 0.0, +1), [0.5])
     assert _crossings(lambda x: np.asarray(x) - 0.5, s, 0.0, -1).size == 0
