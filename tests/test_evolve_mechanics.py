@@ -1,13 +1,59 @@
-"""The geometric derivative of the single layer on the Fourier grid, and the profile
-derivatives in the polar parameter."""
+"""Mechanics on the Fourier grid: the spectral force against the panel membrane force, the
+forward-mode Jacobian and its dual numbers, the geometric derivative of the single layer,
+and the profile derivatives in the polar parameter."""
 import numpy as np
 import pytest
 
+from tether.evolve import mechanics as mech
+from tether.evolve.dual import Dual, apply, sqrt
 from tether.evolve.frame import Frame
 from tether.evolve.initial import prolate_grid
 from tether.evolve.mechanics import grid_velocity, kernel_derivative
 from tether.evolve.profiles import SpectralProfile
 from tether.evolve.spectral import basis
+from tether.surface.membrane import traction_jump
+
+
+def test_spectral_force_of_spheroid_matches_panel_membrane_force():
+    # both are spectral; they differ by rounding amplified in the 4th derivative near the
+    # poles (~ eps N^4: 3e-7 relative here), not by truncation
+    B = basis(64)
+    r, z = prolate_grid(0.93, 64)
+    gam = 0.3 + 0.2 * np.cos(B.theta)
+    t = mech.shape_terms(B, r, z, gam, 5.0, 0.0)
+    mer = mech.meridian(B, r, z)
+    ref = traction_jump(mer, (B.Ec0 @ gam).reshape(mer.r.shape), 5.0)
+    N = B.N
+    got = np.concatenate([B.Es0 @ t["Df"][:N], B.Ec0 @ t["Df"][N:]])
+    assert np.max(np.abs(got - ref)) < 1e-6 * np.max(np.abs(ref))
+
+
+def test_forward_mode_jacobian_matches_finite_differences():
+    B = basis(48)
+    r, z = prolate_grid(0.93, 48)
+    gam = 1.0 + 0.5 * np.cos(B.theta)
+    J = mech.shape_terms(B, r, z, gam, 30.0, 0.1, with_jacobian=True)["jacobian"]
+    th = B.theta
+    d = np.concatenate([np.sin(2 * th) * 1e-5, np.cos(3 * th) * 1e-5])
+    p = mech.shape_terms(B, r + d[:48], z + d[48:], gam, 30.0, 0.1)["Df"]
+    m = mech.shape_terms(B, r - d[:48], z - d[48:], gam, 30.0, 0.1)["Df"]
+    fd = 0.5 * (p - m)
+    assert np.max(np.abs(fd - J @ d)) < 1e-6 * np.max(np.abs(fd))
+
+
+def test_dual_numbers_follow_the_chain_rule():
+    # f(x) = sqrt(x) * x / (1 + x) - 2 / x + D x with constants mixed in, against the
+    # analytic Jacobian; numpy arrays on the left defer to the Dual
+    x = np.array([0.5, 1.5, 2.0])
+    D = np.array([[1.0, 2.0, 0.0], [0.0, 1.0, -1.0], [3.0, 0.0, 1.0]])
+    c = np.array([1.0, 2.0, 3.0])
+    X = Dual(x, np.eye(3))
+    f = sqrt(X) * X / (1.0 + X) - 2.0 / X + apply(D, X) + c * X ** 2
+    s = np.sqrt(x)
+    df = (1.5 * s * (1 + x) - s * x) / (1 + x) ** 2 + 2.0 / x ** 2 + 2.0 * c * x
+    assert isinstance(f, Dual)
+    assert np.allclose(f.d, np.diag(df) + D, rtol=1e-14, atol=1e-14)
+    assert np.allclose(f.v, s * x / (1 + x) - 2 / x + D @ x + c * x ** 2, rtol=1e-15)
 
 
 @pytest.fixture(scope="module")

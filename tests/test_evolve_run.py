@@ -1,4 +1,4 @@
-"""The time-dependent solver: exact sphere, Bo = 0 relaxation, temporal order, conservation,
+"""Time-dependent runs: exact sphere, Bo = 0 relaxation, temporal order, conservation,
 agreement with the stationary solver, command line (output, errors, resume)."""
 import json
 import subprocess
@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from tether.cli.main import main
-from tether.evolve import mechanics as mech
 from tether.evolve.frame import Frame
 from tether.evolve.initial import initial_state, prolate_grid
 from tether.evolve.run import evolve
@@ -17,38 +16,10 @@ from tether.evolve.settings import EvolveSettings
 from tether.evolve.spectral import basis
 from tether.evolve.stepper import Evolver
 from tether.steady.files import read_attrs
-from tether.surface.membrane import bending_energy, traction_jump
+from tether.surface.membrane import bending_energy
 from tether.steady.solve import solve_state
 
 from helpers import observed_order
-
-
-# ---------------------------------------------------------------------------- spectral core
-def test_spectral_force_of_spheroid_matches_panel_membrane_force():
-    # both are spectral; they differ by rounding amplified in the 4th derivative near the
-    # poles (~ eps N^4: 3e-7 relative here), not by truncation
-    B = basis(64)
-    r, z = prolate_grid(0.93, 64)
-    gam = 0.3 + 0.2 * np.cos(B.theta)
-    t = mech.shape_terms(B, r, z, gam, 5.0, 0.0)
-    mer = mech.meridian(B, r, z)
-    ref = traction_jump(mer, (B.Ec0 @ gam).reshape(mer.r.shape), 5.0)
-    N = B.N
-    got = np.concatenate([B.Es0 @ t["Df"][:N], B.Ec0 @ t["Df"][N:]])
-    assert np.max(np.abs(got - ref)) < 1e-6 * np.max(np.abs(ref))
-
-
-def test_forward_mode_jacobian_matches_finite_differences():
-    B = basis(48)
-    r, z = prolate_grid(0.93, 48)
-    gam = 1.0 + 0.5 * np.cos(B.theta)
-    J = mech.shape_terms(B, r, z, gam, 30.0, 0.1, with_jacobian=True)["jacobian"]
-    th = B.theta
-    d = np.concatenate([np.sin(2 * th) * 1e-5, np.cos(3 * th) * 1e-5])
-    p = mech.shape_terms(B, r + d[:48], z + d[48:], gam, 30.0, 0.1)["Df"]
-    m = mech.shape_terms(B, r - d[:48], z - d[48:], gam, 30.0, 0.1)["Df"]
-    fd = 0.5 * (p - m)
-    assert np.max(np.abs(fd - J @ d)) < 1e-6 * np.max(np.abs(fd))
 
 
 # ---------------------------------------------------------------------------- exact checks
