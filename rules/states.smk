@@ -46,7 +46,7 @@ rule stationary_table:
     conda:
         ENV
     shell:
-        "python -m tether.tables {output} {input} 2> {log}"
+        "python -m tether.analysis.tables {output} {input} 2> {log}"
 
 
 rule runtime_table:
@@ -62,4 +62,4 @@ rule runtime_table:
     conda:
         ENV
     shell:
-        "python -m tether.runtime {output} {params.records} {input} 2> {log}"
+        "python -m tether.analysis.runtime {output} {params.records} {input} 2> {log}"

@@ -54,7 +54,7 @@ rule fig1_diagnosis:
     conda:
         ENV
     shell:
-        "python benchmarks/fig1_diagnosis.py --evolve {input.evolve} --steady {input.steady} "
+        "python studies/fig1_diagnosis.py --evolve {input.evolve} --steady {input.steady} "
         "--continued {input.continued} --out {output} 2> {log}"
 
 
@@ -73,7 +73,7 @@ rule slow_manifold_step:
     conda:
         ENV
     shell:
-        "python benchmarks/slow_manifold_step.py --evolve {input} --kernel-derivative "
+        "python studies/slow_manifold_step.py --evolve {input} --kernel-derivative "
         "--out {output} 2> {log}"
 
 
@@ -93,7 +93,7 @@ rule exact_jacobian_probe:
     conda:
         ENV
     shell:
-        "python benchmarks/exact_jacobian_probe.py --evolve {input} --out {output} 2> {log}"
+        "python studies/exact_jacobian_probe.py --evolve {input} --out {output} 2> {log}"
 
 
 rule evolve_long_time:
@@ -132,7 +132,7 @@ rule long_time_comparison:
     conda:
         ENV
     shell:
-        "python benchmarks/long_time_comparison.py --evolve {input.evolve} "
+        "python studies/long_time_comparison.py --evolve {input.evolve} "
         "--steady {input.steady} --out {output.json} --md {output.md} 2> {log}"
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import h5py
 import pandas as pd
 
-from tether.io import science_digest
+from tether.steady.files import science_digest
 
 ROOT = Path(__file__).resolve().parents[1]
 WORKFLOW = ("Snakefile", "rules", "config", "figures", "benchmarks", "paper", "envs")

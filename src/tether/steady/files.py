@@ -1,0 +1,160 @@
+"""HDF5 files of stationary states: atomic writes, complete provenance, seeds.
+
+Layout of a ``tether steady`` file:
+
+* root attributes: ``delta``, ``bo``, ``velocity``, ``tether_radius``, ``tether_length``,
+  ``mother_radius``, ``daughter_radius``, ``junction_tension``, ``daughter_tension``,
+  ``aspect_ratio``, ``area_rel_error``, ``volume_rel_error``, ``residual``, ``n_nodes``,
+  ``wall_seconds``, ``version`` (the interface other tools read), plus the alternative
+  measurements of :mod:`tether.analysis.measure`, ``has_tether``, ``drag``, ``pressure``,
+  ``force_balance_error``, ``outer_iterations``, ``remeshes``, ``format``;
+* datasets ``s``, ``r``, ``z``, ``tension``: the meridian from the front pole (bottom,
+  s = 0) to the rear pole, at the panel ends and collocation nodes in order of s;
+* group ``solver``: the collocation state (``breaks``, ``X``, ``t_n``, ``t_tau``, attribute
+  ``n``) from which a state is reloaded exactly (seeds), the settings as attributes, and
+  the outer-iteration history as datasets (``history/<column>``);
+* group ``solver/previous`` (optional): the state before this one on the continuation path,
+  on this mesh, for the secant predictor of a continuation seeded by this file;
+* group ``path`` (optional): the continuation path that led here (delta, bo, seconds).
+
+Files are written to ``<name>.tmp-<pid>`` and renamed: a reader never sees half a file.
+What records how and when a state was computed rather than what it is (``PROVENANCE_ATTRS``,
+``PROVENANCE_DATASETS``: timings and the code version) changes from run to run; everything
+else is the same bytes on every run of the same case (``science_digest``).
+"""
+import hashlib
+import json
+from dataclasses import asdict
+
+import h5py
+import numpy as np
+
+from ..atomic import atomic_output
+from ..version import code_version
+from . import shape_equation as se
+from .state import SteadyState
+
+FORMAT = "tether-steady-1"
+PROVENANCE_ATTRS = ("wall_seconds", "bie_seconds", "newton_seconds", "continuation_seconds",
+                    "version")
+PROVENANCE_DATASETS = ("path/seconds",)
+
+
+def profile_arrays(state):
+    """(s, r, z, tension, psi) along the meridian: panel ends and nodes, ordered in s."""
+    ends, nodes, p = state.split()
+    mesh = state.mesh
+    P = mesh.n_panels
+    sig = np.concatenate([np.concatenate([[mesh.breaks[k]], mesh.nodes[k]])
+                          for k in range(P)] + [[mesh.breaks[-1]]])
+    vals = np.concatenate([np.concatenate([ends[k][None], nodes[k]]) for k in range(P)]
+                          + [ends[-1][None]])
+    return dict(s=sig * p[se.P_LEN], r=vals[:, se.R], z=vals[:, se.Z],
+                tension=vals[:, se.GAMMA], psi=vals[:, se.PSI], H=vals[:, se.H])
+
+
+def write_state(path, state, measurements, settings, path_record=None, extra=None):
+    """Write a stationary state atomically to ``path``."""
+    info = state.info
+    attrs = dict(
+        delta=state.delta, bo=state.bond, velocity=state.velocity,
+        tether_radius=measurements["tether_radius"],
+        tether_length=measurements["tether_length"],
+        mother_radius=measurements["mother_radius"],
+        daughter_radius=measurements["daughter_radius"],
+        junction_tension=measurements["junction_tension"],
+        daughter_tension=measurements["daughter_tension"],
+        aspect_ratio=measurements["aspect_ratio"],
+        area_rel_error=info["area_rel_error"], volume_rel_error=info["volume_rel_error"],
+        residual=info["residual"], n_nodes=info["n_nodes"],
+        wall_seconds=info["wall_seconds"], version=code_version(), format=FORMAT,
+        drag=state.drag, pressure=state.pressure, meridian_length=state.length,
+        force_balance_error=info["force_balance_error"],
+        force_balance_velocity=info["force_balance_velocity"],
+        outer_iterations=info["outer_iterations"], remeshes=info["remeshes"],
+        bie_seconds=info["bie_seconds"], newton_seconds=info["newton_seconds"],
+        traction_residual=info["traction_residual"], n_panels=state.mesh.n_panels,
+        noise_floor=info.get("noise_floor", 0.0))
+    for k, v in measurements.items():
+        attrs.setdefault(k, v)
+    if extra:
+        attrs.update(extra)
+    with atomic_output(path) as tmp, h5py.File(tmp, "w") as f:
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        for k, v in profile_arrays(state).items():
+            f.create_dataset(k, data=v)
+        g = f.create_group("solver")
+        g.attrs["n"] = state.n
+        g.create_dataset("breaks", data=state.breaks)
+        g.create_dataset("X", data=state.X)
+        g.create_dataset("t_n", data=state.t_n)
+        g.create_dataset("t_tau", data=state.t_tau)
+        g.attrs["settings"] = json.dumps(asdict(settings))
+        prev = info.get("previous")
+        if prev is not None:
+            # the state before this one on the continuation path, on this mesh: the
+            # secant predictor of a continuation seeded by this file
+            pg = g.create_group("previous")
+            pg.attrs["delta"] = prev.delta
+            pg.attrs["bo"] = prev.bond
+            pg.create_dataset("X", data=prev.X)
+            pg.create_dataset("t_n", data=prev.t_n)
+            pg.create_dataset("t_tau", data=prev.t_tau)
+        hist = info.get("history", [])
+        if hist:
+            h = g.create_group("history")
+            for col in hist[0]:
+                h.create_dataset(col, data=np.array([row[col] for row in hist]))
+        if path_record:
+            pg = f.create_group("path")
+            for col in path_record[0]:
+                pg.create_dataset(col, data=np.array([row[col] for row in path_record]))
+
+
+def read_state(path):
+    """The :class:`~tether.steady.state.SteadyState` stored in a ``tether steady`` file."""
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise ValueError(f"{path} is not a tether steady file (not HDF5: {exc})") from exc
+    with f:
+        if f.attrs.get("format") != FORMAT:
+            raise ValueError(f"{path} is not a tether steady file (format "
+                             f"{f.attrs.get('format')!r})")
+        g = f["solver"]
+        state = SteadyState(delta=float(f.attrs["delta"]), bond=float(f.attrs["bo"]),
+                            breaks=g["breaks"][()], n=int(g.attrs["n"]), X=g["X"][()],
+                            t_n=g["t_n"][()], t_tau=g["t_tau"][()],
+                            drag=float(f.attrs["drag"]))
+        if "previous" in g:
+            pg = g["previous"]
+            state.info["previous"] = SteadyState(
+                delta=float(pg.attrs["delta"]), bond=float(pg.attrs["bo"]),
+                breaks=state.breaks, n=state.n, X=pg["X"][()], t_n=pg["t_n"][()],
+                t_tau=pg["t_tau"][()])
+    return state
+
+
+def read_attrs(path):
+    with h5py.File(path, "r") as f:
+        return {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
+
+
+def science_digest(path):
+    """SHA-256 of a state file's content less its provenance: every dataset's name, dtype,
+    shape and bytes and every attribute's name and value, in sorted order."""
+    h = hashlib.sha256()
+    with h5py.File(path, "r") as f:
+        items = []
+        f.visititems(lambda name, obj: items.append((name, obj)))
+        for name, obj in sorted([("", f)] + items, key=lambda item: item[0]):
+            for key in sorted(obj.attrs):
+                if name == "" and key in PROVENANCE_ATTRS:
+                    continue
+                h.update(f"{name}@{key}={obj.attrs[key]!r}".encode())
+            if isinstance(obj, h5py.Dataset) and name not in PROVENANCE_DATASETS:
+                data = obj[()]
+                h.update(f"{name}:{data.dtype}:{data.shape}".encode())
+                h.update(np.ascontiguousarray(data).tobytes())
+    return h.hexdigest()
