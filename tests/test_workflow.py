@@ -1,6 +1,7 @@
 """The workflow's configuration checks (tether.workflow), table-driven, and the exit status
 and the files of a Snakemake run on a refused configuration."""
 import copy
+import math
 
 import pytest
 import yaml
@@ -41,6 +42,8 @@ BAD = [
      ["config['chains'][6]['delta']", "0"]),
     ("zero Delta", merged(chains=CI_CHAINS + chains((0, [100]))),
      ["config['chains'][6]['delta']"]),
+    ("non-finite Bo", merged(chains=CI_CHAINS + chains((0.6, [math.nan]))),
+     ["config['chains'][6]", "bo", "finite"]),
     ("string for Delta", merged(chains=CI_CHAINS + chains(("big", [100]))),
      ["config['chains'][6]['delta']", "'big'"]),
     ("empty chain", merged(chains=CI_CHAINS + chains((0.6, []))),

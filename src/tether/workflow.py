@@ -13,6 +13,8 @@ from pathlib import Path
 import jsonschema
 import yaml
 
+from .scene import check_case as scene_check_case
+
 DEFAULT_CONFIG = "config/config.yaml"
 
 
@@ -38,8 +40,9 @@ def check_schema(config, schema_path):
         raise ConfigError("; ".join(f"{_where(e)}: {e.message}" for e in errors[:5]))
 
 
-def check_chains(config, check_case=None):
-    """Bond numbers strictly increasing per chain, one chain per Delta, valid cases."""
+def check_chains(config, check_case=scene_check_case):
+    """Bond numbers strictly increasing per chain, one chain per Delta, valid cases
+    (``check_case(delta, bo)`` raises ValueError naming the parameter)."""
     seen = {}
     for i, chain in enumerate(config["chains"]):
         delta, bos = chain["delta"], chain["bo"]
@@ -57,12 +60,11 @@ def check_chains(config, check_case=None):
             if not b > a:
                 raise ConfigError(f"config['chains'][{i}]['bo'] must be strictly increasing "
                                   f"(a chain is continued in this order); got {bos}")
-        if check_case is not None:
-            for b in bos:
-                try:
-                    check_case(delta, b)
-                except ValueError as exc:
-                    raise ConfigError(f"config['chains'][{i}]: {exc}") from None
+        for b in bos:
+            try:
+                check_case(delta, b)
+            except ValueError as exc:
+                raise ConfigError(f"config['chains'][{i}]: {exc}") from None
 
 
 def _states(config):
@@ -97,7 +99,7 @@ def check_run_name(config, overrides, default_config=DEFAULT_CONFIG):
             f"got {overrides.get('run')!r}")
 
 
-def check_config(config, schema_path, overrides=None, check_case=None,
+def check_config(config, schema_path, overrides=None, check_case=scene_check_case,
                  default_config=DEFAULT_CONFIG):
     """Raise :class:`ConfigError` unless the merged ``config`` is one the workflow runs."""
     check_schema(config, schema_path)
