@@ -1,7 +1,7 @@
 # Workflow configuration (validated against config/schema.yaml).  `snakemake --cores 2`.
 #
 # Stationary states: one continuation chain per excess area Delta; every listed Bond
-# number is one job (data/states/d<Delta>/bo<Bo>.h5), seeded by the previous Bo of its
+# number is one job (data/full/states/d<Delta>/bo<Bo>.h5), seeded by the previous Bo of its
 # chain (the first one continues from the Bo = 0 Helfrich shape).
 #
 # How the Fig. 4 sweep was chosen (docs/sweep.md has the exploration behind it): for each
@@ -49,7 +49,7 @@ fig1:                  # dynamics from a prolate shape (tether evolve)
   filter_order: 16
   snapshots: [0.0, 0.004, 0.016, 0.04, 0.1, 0.2, 0.4, 0.7, 1.0]
   # benchmarks target: the run continued from its final state for this long, to measure the
-  # slow drift toward the stationary state (benchmarks/fig1_diagnosis.py, docs/dynamics.md)
+  # slow drift toward the stationary state (studies/fig1_diagnosis.py, docs/dynamics.md)
   continued_t_end: 1.0
 
 fig2:                  # shapes at fixed Delta as Bo grows
