@@ -1,0 +1,34 @@
+"""The headline numbers quoted in README.md are those of the committed generated files."""
+import json
+import re
+
+import pandas as pd
+
+from workflow_helpers import ROOT
+
+FULL = ROOT / "data" / "full"
+
+
+def test_readme_lambda_is_the_committed_fit():
+    fit = json.loads((FULL / "fit" / "lambda.json").read_text())
+    readme = (ROOT / "README.md").read_text()
+    m = re.search(r"\*\*lambda = ([0-9.]+) \[([0-9.]+), ([0-9.]+)\]\*\* \(95 % bootstrap, "
+                  r"(\d+) states\)", readme)
+    assert m, "the lambda headline is missing from README.md"
+    assert [float(v) for v in m.groups()[:3]] == [round(fit[k], 3) for k in
+                                                   ("lambda", "ci_low", "ci_high")]
+    assert int(m.group(4)) == fit["n_states"]
+    paper = fit["fits"]["paper_range"][f"{fit['definitions']['length']}|"
+                                       f"{fit['definitions']['daughter_radius']}"]
+    assert f"{paper['value']:.3f} [{paper['ci_low']:.3f}, {paper['ci_high']:.3f}]" in readme
+    assert "2 r^2 gamma_j in [" in readme
+    table = pd.read_csv(FULL / "tables" / "stationary.csv")
+    tethered = table[table.has_tether.astype(bool)]
+    balance = 2 * tethered.tether_radius ** 2 * tethered.junction_tension
+    assert f"[{balance.min():.3f}, {balance.max():.3f}] over {len(tethered)}" in readme
+
+
+def test_tex_macros_carry_the_same_headline():
+    fit = json.loads((FULL / "fit" / "lambda.json").read_text())
+    tex = (FULL / "paper" / "lambda.tex").read_text()
+    assert f"\\newcommand{{\\lambdafit}}{{{fit['lambda']:.3f}}}" in tex
