@@ -14,12 +14,23 @@ def test_volume_and_area():
     assert scene.area(0.93) == 4.0 * math.pi + 0.93
 
 
-@pytest.mark.parametrize("delta, bo, word", [
-    (0.0, 10.0, "delta"), (-0.5, 10.0, "delta"), (np.nan, 10.0, "delta"),
-    (np.inf, 1.0, "delta"), (0.93, -1.0, "bo"), (0.93, np.nan, "bo")])
-def test_bad_case_names_the_parameter(delta, bo, word):
-    with pytest.raises(ValueError, match=rf"^{word} "):
+@pytest.mark.parametrize("delta, bo, word, accepted", [
+    (0.0, 10.0, "delta", "(0, 4]"), (-0.5, 10.0, "delta", "(0, 4]"),
+    (np.nan, 10.0, "delta", "(0, 4]"), (np.inf, 1.0, "delta", "(0, 4]"),
+    (50.0, 10.0, "delta", "(0, 4]"), (4.0 + 1e-12, 10.0, "delta", "(0, 4]"),
+    (0.93, -1.0, "bo", "[0, 5000]"), (0.93, np.nan, "bo", "[0, 5000]"),
+    (0.93, 1e9, "bo", "[0, 5000]"), (0.93, 5000.001, "bo", "[0, 5000]")])
+def test_bad_case_names_the_parameter_and_the_range(delta, bo, word, accepted):
+    with pytest.raises(ValueError, match=rf"^{word} ") as info:
         scene.check_case(delta, bo)
+    assert accepted in str(info.value)
+
+
+def test_range_ends_are_accepted():
+    for delta, bo in ((scene.DELTA_MAX, 0.0), (1e-9, scene.BO_MAX), (0.3, 5000.0)):
+        scene.check_case(delta, bo)
+    assert scene.delta_range() == "(0, 4]" and scene.delta_range(True) == "[0, 4]"
+    assert scene.bo_range() == "[0, 5000]"
 
 
 def test_sphere_only_when_allowed():
@@ -34,4 +45,5 @@ def test_both_solvers_use_the_same_wording():
         with pytest.raises(ValueError) as info:
             solve(0.93, -2.0)
         messages.append(str(info.value))
-    assert messages[0] == messages[1] == "bo (Bond number) must be >= 0, got -2.0"
+    assert messages[0] == messages[1] == \
+        "bo (Bond number) must be a finite number in [0, 5000], got -2.0"

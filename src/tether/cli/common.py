@@ -1,10 +1,15 @@
-"""What the subcommands share: input validators, the --delta/--bo arguments, threads.
+"""What the subcommands share: input validators, the --delta/--bo arguments, threads, the
+output-path check.
 
-Errors in the input are reported as one line naming the parameter, exit status 2.
+Errors in the input are reported as one line naming the parameter and its accepted range,
+exit status 2, before anything is computed or written.
 """
 import argparse
 import math
 import os
+from pathlib import Path
+
+from .. import scene
 
 # numba and numpy are imported by the subcommands' run functions, not here: the BLAS
 # thread variables must be set (:func:`limit_blas_threads`) before numpy is first loaded
@@ -14,61 +19,97 @@ class InputError(ValueError):
     """Bad user input: reported in one line with exit status 2."""
 
 
-def positive(name):
+def _interval(low, high, low_open, high_open):
+    lo = "(" if low_open else "["
+    hi = ")" if high_open else "]"
+    fmt = (lambda v: "inf" if v == math.inf else f"{v:g}")
+    return f"{lo}{fmt(low)}, {fmt(high)}{hi}"
+
+
+def real_in(name, low, high, low_open=False, high_open=False):
+    """argparse type: a finite real number in the interval [low, high] (ends open on
+    request); every message names the option and the interval."""
+    rng = _interval(low, high, low_open, high_open)
+
     def parse(text):
         try:
             v = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}")
-        if not math.isfinite(v) or v <= 0:
-            raise argparse.ArgumentTypeError(f"{name} must be positive and finite, got {text}")
+            raise argparse.ArgumentTypeError(f"{name} must be a number in {rng}, got "
+                                             f"{text!r}")
+        if not (math.isfinite(v) and (v > low if low_open else v >= low)
+                and (v < high if high_open else v <= high)):
+            raise argparse.ArgumentTypeError(f"{name} must be a finite number in {rng}, "
+                                             f"got {text}")
         return v
+    parse.accepted = rng
     return parse
 
 
-def int_at_least(name, low):
+def int_in(name, low, high, multiple_of=1):
+    """argparse type: an integer in [low, high] (a multiple of ``multiple_of``)."""
+    what = f"an integer in [{low}, {high}]" + \
+        (f", a multiple of {multiple_of}" if multiple_of > 1 else "")
+
     def parse(text):
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}")
-        if v < low:
-            raise argparse.ArgumentTypeError(f"{name} must be >= {low}, got {v}")
+            raise argparse.ArgumentTypeError(f"{name} must be {what}, got {text!r}")
+        if not low <= v <= high or v % multiple_of:
+            raise argparse.ArgumentTypeError(f"{name} must be {what}, got {v}")
         return v
+    parse.accepted = what
     return parse
 
 
 def add_case_arguments(p):
-    """--delta and --bo, shared by the subcommands that simulate one vesicle."""
-    p.add_argument("--delta", type=number("--delta", 0.0, strict=True), required=True,
-                   help="excess area Delta > 0 (A = 4 pi + Delta)")
-    p.add_argument("--bo", type=number("--bo", 0.0), required=True,
-                   help="Bond number Bo >= 0")
+    """--delta and --bo, shared by the subcommands that simulate one vesicle; their
+    accepted ranges are those of :func:`tether.scene.check_case`."""
+    p.add_argument("--delta", type=real_in("--delta", 0.0, scene.DELTA_MAX, low_open=True),
+                   required=True,
+                   help=f"excess area Delta in {scene.delta_range()} (A = 4 pi + Delta)")
+    p.add_argument("--bo", type=real_in("--bo", 0.0, scene.BO_MAX), required=True,
+                   help=f"Bond number Bo in {scene.bo_range()}")
 
 
-def number(name, low=None, strict=False):
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}")
-        if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text}")
-        if low is not None and (v <= low if strict else v < low):
-            rel = ">" if strict else ">="
-            raise argparse.ArgumentTypeError(f"{name} must be {rel} {low:g}, got {text}")
-        return v
-    return parse
-
-
-THREADS_HELP = ("numba and BLAS threads (default: all cores; BLAS variables already set in "
-                "the environment win)")
+#: --threads: at most this many (more than any machine this runs on has cores; numba's
+#: threads are bounded by the cores it sees anyway)
+THREADS_MAX = 1024
+THREADS_HELP = ("numba and BLAS threads, an integer in [1, 1024] (default: all cores; BLAS "
+                "variables already set in the environment win)")
 
 
 def add_threads_argument(p):
     """--threads, shared by every subcommand."""
-    p.add_argument("--threads", type=int_at_least("--threads", 1), default=None,
+    p.add_argument("--threads", type=int_in("--threads", 1, THREADS_MAX), default=None,
                    help=THREADS_HELP)
+
+
+def check_output_path(option, path):
+    """Raise :class:`InputError` unless a file can be created at ``path`` (the directory
+    exists or can be made, is writable, and ``path`` is not a directory).  Called before
+    any computation, so that a long run does not end on an unwritable path.  Leaves
+    nothing behind: the probe file it creates in the nearest existing directory is
+    removed at once."""
+    path = Path(path)
+    what = f"{option} must be a file path in a writable directory"
+    if path.is_dir():
+        raise InputError(f"{what}; {path} is a directory")
+    parent = path.parent
+    while not parent.exists():
+        if parent == parent.parent:
+            break
+        parent = parent.parent
+    if not parent.is_dir():
+        raise InputError(f"{what}; {parent} is not a directory")
+    probe = parent / f".tether-probe-{os.getpid()}"
+    try:
+        fd = os.open(probe, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600)
+    except OSError as exc:
+        raise InputError(f"{what}; cannot create a file in {parent} ({exc.strerror})")
+    os.close(fd)
+    os.unlink(probe)
 
 
 BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
@@ -94,4 +135,3 @@ def set_threads(threads):
     if threads is not None:
         import numba
         numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-

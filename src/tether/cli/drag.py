@@ -5,7 +5,17 @@ import json
 import time
 
 from .. import __version__
-from .common import add_threads_argument, int_at_least, positive, set_threads
+from .common import InputError, add_threads_argument, int_in, real_in, set_threads
+
+#: semi-axes in [1e-6, 1e6] (units of R0): the drag scales with the size, and the solve
+#: reproduces the exact value to <= 2e-16 at both ends (a sphere of radius 1e100 gives nan)
+SEMI_AXIS_MIN, SEMI_AXIS_MAX = 1e-6, 1e6
+#: aspect ratio max/min of the semi-axes at most 200: the resistance solve is tested
+#: against the exact drag up to aspect ratio 200 (tests/test_bie_rigid.py)
+MAX_ASPECT_RATIO = 200.0
+#: --panels in [2, 128] and --order in [4, 32]: the dense system has 2 x panels x order
+#: unknowns (plus the tip refinement); 128 x 32 nodes make a 0.5 GiB matrix
+PANELS_MAX, ORDER_MIN, ORDER_MAX = 128, 4, 32
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -18,22 +28,38 @@ def add_parser(sub):
                        "its axis with unit velocity in a fluid of unit viscosity (force "
                        "-D e_z), by the boundary-integral resistance solve, with the exact "
                        "value for comparison.")
-    p.add_argument("--axial", type=positive("--axial"), required=True,
-                   help="semi-axis along the direction of motion")
-    p.add_argument("--equatorial", type=positive("--equatorial"), required=True,
-                   help="equatorial semi-axis")
-    p.add_argument("--panels", type=int_at_least("--panels", 2), default=8,
+    axis = real_in("semi-axis", SEMI_AXIS_MIN, SEMI_AXIS_MAX)
+    p.add_argument("--axial", type=real_in("--axial", SEMI_AXIS_MIN, SEMI_AXIS_MAX),
+                   required=True, help=f"semi-axis along the direction of motion, in "
+                   f"{axis.accepted}")
+    p.add_argument("--equatorial", type=real_in("--equatorial", SEMI_AXIS_MIN,
+                                                SEMI_AXIS_MAX), required=True,
+                   help=f"equatorial semi-axis, in {axis.accepted}; the aspect ratio "
+                   f"max/min of the two is at most {MAX_ASPECT_RATIO:g}")
+    p.add_argument("--panels", type=int_in("--panels", 2, PANELS_MAX), default=8,
                    help="uniform panels in the polar angle before refinement toward the "
-                   "points of highest curvature (default 8); the output reports the total")
-    p.add_argument("--order", type=int_at_least("--order", 4), default=16,
-                   help="Gauss-Legendre nodes per panel (default 16)")
+                   f"points of highest curvature, in [2, {PANELS_MAX}] (default 8); the "
+                   "output reports the total")
+    p.add_argument("--order", type=int_in("--order", ORDER_MIN, ORDER_MAX), default=16,
+                   help=f"Gauss-Legendre nodes per panel, in [{ORDER_MIN}, {ORDER_MAX}] "
+                   "(default 16)")
     add_threads_argument(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
     return p
 
 
+def check_aspect_ratio(axial, equatorial):
+    """InputError unless max/min of the semi-axes is at most MAX_ASPECT_RATIO."""
+    ratio = max(axial, equatorial) / min(axial, equatorial)
+    if ratio > MAX_ASPECT_RATIO:
+        raise InputError(f"--axial / --equatorial: the aspect ratio max/min must be in "
+                         f"[1, {MAX_ASPECT_RATIO:g}] (the range the resistance solve is "
+                         f"tested on), got {ratio:.6g}")
+
+
 def run(args):
+    check_aspect_ratio(args.axial, args.equatorial)
     from ..bie.exact import spheroid_drag
     from ..bie.rigid import rigid_traction
     from ..surface.shapes import sphere, spheroid

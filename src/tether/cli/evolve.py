@@ -32,8 +32,23 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from .common import add_case_arguments, add_threads_argument, int_at_least, number, \
-    set_threads
+from .common import InputError, add_case_arguments, add_threads_argument, \
+    check_output_path, int_in, real_in, set_threads
+
+#: accepted ranges of the numerical options:
+#: --t-end in (0, 1e6]: times in eta R0^3 / kappa; the Fig. 1 run ends at t = 1, and 1e6
+#: is beyond what any run reaches (a guard against a mistyped exponent)
+T_END_MAX = 1e6
+#: --tol in [1e-10, 1e-2]: the local error per step in R0; the work-precision benchmark
+#: spans 1e-8 to 1e-4, and a step error of 1e-2 R0 is a visible shape error
+TOL_MIN, TOL_MAX = 1e-10, 1e-2
+#: --grid and --max-grid in [16, 4096], multiples of 8 for --grid: the stepper's dense
+#: solve has ~ 2 N unknowns; N = 4096 is 4x the finest grid any study uses (1760)
+GRID_MIN, GRID_MAX = 16, 4096
+#: --filter-order in [0, 100]: beyond ~100 exp(-36 (k/N)^p) is a sharp cut at k = N
+FILTER_ORDER_MAX = 100
+#: --max-wall and --checkpoint-seconds in (0, 1e9] s, --max-steps in [1, 1e9]: guards
+SECONDS_MAX, STEPS_MAX = 1e9, 10 ** 9
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -41,13 +56,13 @@ from .common import add_case_arguments, add_threads_argument, int_at_least, numb
 
 
 def _times(text):
+    what = f"--snapshots must be comma-separated times in [0, {T_END_MAX:g}]"
     try:
         out = sorted(float(x) for x in text.split(",") if x.strip())
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--snapshots must be comma-separated times, got "
-                                         f"{text!r}")
-    if any(not math.isfinite(t) or t < 0 for t in out):
-        raise argparse.ArgumentTypeError("--snapshots times must be finite and >= 0")
+        raise argparse.ArgumentTypeError(f"{what}, got {text!r}")
+    if not out or any(not math.isfinite(t) or not 0 <= t <= T_END_MAX for t in out):
+        raise argparse.ArgumentTypeError(f"{what}, got {text!r}")
     return out
 
 
@@ -61,49 +76,91 @@ def add_parser(subparsers):
     p.add_argument("--initial", default="prolate",
                    help="'prolate' (spheroid with the vesicle's A and V) or an HDF5 file "
                    "written by tether steady or tether evolve (its final state)")
-    p.add_argument("--t-end", type=number("--t-end", 0.0, strict=True), default=None,
-                   help="final time; without it, run until stationary")
+    p.add_argument("--t-end", type=real_in("--t-end", 0.0, T_END_MAX, low_open=True),
+                   default=None, help=f"final time, in (0, {T_END_MAX:g}]; without it, run "
+                   "until stationary")
     p.add_argument("--out", required=True, help="output HDF5 file (written atomically)")
     p.add_argument("--resume", action="store_true",
                    help="continue from OUT.partial (a checkpoint of the same run)")
     p.add_argument("--snapshots", type=_times, default=None,
                    help="comma-separated snapshot times (default: 11 evenly spaced with "
                    "--t-end, else 0 and 1e-3 * 2^(k/2))")
-    p.add_argument("--tol", type=number("--tol", 0.0, strict=True), default=1e-6,
-                   help="local error tolerance: normal displacement per step in R0 "
-                   "(default 1e-6)")
-    p.add_argument("--stat-tol", type=number("--stat-tol", 0.0, strict=True), default=1e-6,
+    p.add_argument("--tol", type=real_in("--tol", TOL_MIN, TOL_MAX), default=1e-6,
+                   help="local error tolerance: normal displacement per step in R0, in "
+                   f"[{TOL_MIN:g}, {TOL_MAX:g}] (default 1e-6)")
+    p.add_argument("--stat-tol", type=real_in("--stat-tol", 0.0, 1.0, low_open=True), default=1e-6,
                    help="stationarity: max |u - U e_z| / max(|U|, 1) over the surface, the "
-                   "velocity in the co-moving frame (default 1e-6)")
-    p.add_argument("--stat-rate", type=number("--stat-rate", 0.0, strict=True),
+                   "velocity in the co-moving frame, in (0, 1] (default 1e-6)")
+    p.add_argument("--stat-rate", type=real_in("--stat-rate", 0.0, 1.0, low_open=True),
                    default=1e-3,
                    help="stationarity: relative shape-change rate max |(u - U e_z).n| "
                    "kappa_max per unit time, kappa_max the larger principal curvature "
-                   "(default 1e-3); both criteria must hold")
-    p.add_argument("--grid", type=int_at_least("--grid", 16), default=128,
-                   help="initial Fourier grid size N (multiple of 8; adapted; default 128)")
-    p.add_argument("--max-grid", type=int_at_least("--max-grid", 16), default=640,
-                   help="refuse shapes needing a larger grid (default 640)")
-    p.add_argument("--dt-max", type=number("--dt-max", 0.0, strict=True), default=None,
-                   help="cap on the time step (default none); the Rosenbrock-W steps grow "
+                   "in (0, 1] (default 1e-3); both criteria must hold")
+    p.add_argument("--grid", type=int_in("--grid", GRID_MIN, GRID_MAX, multiple_of=8),
+                   default=128, help=f"initial Fourier grid size N, a multiple of 8 in "
+                   f"[{GRID_MIN}, {GRID_MAX}], at most --max-grid (adapted; default 128)")
+    p.add_argument("--max-grid", type=int_in("--max-grid", GRID_MIN, GRID_MAX),
+                   default=640, help=f"refuse shapes needing a larger grid, in [{GRID_MIN}, "
+                   f"{GRID_MAX}] (default 640)")
+    p.add_argument("--dt-max", type=real_in("--dt-max", 0.0, 1.0, low_open=True),
+                   default=None, help="cap on the time step, in (0, 1] (default none); the Rosenbrock-W steps grow "
                    "unstable near a thin tether's rear pole beyond ~5e-4 at Bo ~ 500")
-    p.add_argument("--filter-order", type=int_at_least("--filter-order", 0), default=36,
+    p.add_argument("--filter-order", type=int_in("--filter-order", 0, FILTER_ORDER_MAX),
+                   default=36,
                    help="order p of the exponential filter exp(-36 (k/N)^p) applied to r, z "
                    "after each remeshing (default 36: removes the top ~10 %% of the modes; "
                    "16 damps from ~0.6 N and keeps steps of 1e-3 stable at the rear pole of "
-                   "the Fig. 1 tether; 0: no filter)")
-    p.add_argument("--max-steps", type=int_at_least("--max-steps", 1), default=1000000)
-    p.add_argument("--max-wall", type=number("--max-wall", 0.0, strict=True),
-                   default=float("inf"), help="wall-clock cap in seconds")
-    p.add_argument("--checkpoint-seconds", type=number("--checkpoint-seconds", 0.0,
-                                                        strict=True), default=60.0)
+                   "the Fig. 1 tether; 0: no filter; at most 100)")
+    p.add_argument("--max-steps", type=int_in("--max-steps", 1, STEPS_MAX), default=1000000,
+                   help="step cap, in [1, 1e9] (default 1e6)")
+    p.add_argument("--max-wall", type=real_in("--max-wall", 0.0, SECONDS_MAX, low_open=True),
+                   default=float("inf"), help="wall-clock cap in seconds, in (0, 1e9] "
+                   "(default none)")
+    p.add_argument("--checkpoint-seconds", type=real_in("--checkpoint-seconds", 0.0, SECONDS_MAX,
+                                                         low_open=True), default=60.0,
+                   help="seconds between checkpoints, in (0, 1e9] (default 60)")
     add_threads_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
     return p
 
 
+def check_initial(initial):
+    """``initial`` as the run records it ('prolate' or the resolved path of a tether steady
+    or tether evolve file), or InputError naming --initial and what it accepts."""
+    if initial == "prolate":
+        return initial
+    import h5py
+
+    from ..evolve.files import FORMAT as EVOLVE_FORMAT
+    from ..steady.files import FORMAT as STEADY_FORMAT
+
+    what = "--initial must be 'prolate' or an HDF5 file written by tether steady or " \
+        "tether evolve"
+    path = Path(initial)
+    if not path.is_file():
+        raise InputError(f"{what}; {initial!r} is not an existing file")
+    try:
+        with h5py.File(path, "r") as f:
+            fmt = f.attrs.get("format")
+    except OSError as exc:
+        raise InputError(f"{what}; {initial} is not an HDF5 file ({exc})")
+    if fmt not in (STEADY_FORMAT, EVOLVE_FORMAT):
+        raise InputError(f"{what}; {initial} has format {fmt!r}")
+    return str(path.resolve())
+
+
+def check_arguments(args):
+    """The checks argparse cannot make alone, before anything is computed or written."""
+    if args.grid > args.max_grid:
+        raise InputError(f"--grid must be at most --max-grid ({args.max_grid}), got "
+                         f"{args.grid}")
+    check_output_path("--out", args.out)
+    return check_initial(args.initial)
+
+
 def run(args):
+    initial = check_arguments(args)
     import numpy as np
 
     from ..evolve.files import read_record, write_record
@@ -114,8 +171,6 @@ def run(args):
     from ..steady.files import read_attrs
 
     set_threads(args.threads)
-    if args.grid % 8:
-        raise ValueError(f"--grid must be a multiple of 8, got {args.grid}")
     quiet = args.quiet
 
     def progress(msg):
@@ -124,12 +179,6 @@ def run(args):
 
     out = Path(args.out)
     partial = out.with_name(out.name + ".partial")
-    initial = args.initial
-    if initial != "prolate":
-        if not Path(initial).is_file():
-            raise ValueError(f"--initial must be 'prolate' or an existing HDF5 file, got "
-                             f"{initial!r}")
-        initial = str(Path(initial).resolve())
     t_end = float(args.t_end) if args.t_end is not None else float("inf")
     record = None
     source = None

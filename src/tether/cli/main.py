@@ -28,9 +28,32 @@ def build_parser():
     return parser
 
 
+def attach_negative_numbers(argv):
+    """``--opt -1e-9`` as ``--opt=-1e-9``: argparse takes "-1e-9", "-inf" for options
+    (it recognises only plain negative numbers like "-1"), and would answer "expected one
+    argument" instead of checking the value against the option's range."""
+    out = []
+    for tok in argv:
+        if (out and tok.startswith("-") and out[-1].startswith("--") and "=" not in out[-1]
+                and _is_number(tok)):
+            out[-1] = f"{out[-1]}={tok}"
+        else:
+            out.append(tok)
+    return out
+
+
+def _is_number(text):
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def main(argv=None):
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(attach_negative_numbers(argv))
     limit_blas_threads(getattr(args, "threads", None))
     try:
         return args.func(args)

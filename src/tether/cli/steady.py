@@ -6,9 +6,24 @@ stderr."""
 import logging
 import sys
 import time
+from pathlib import Path
 
-from .common import InputError, add_case_arguments, add_threads_argument, int_at_least, \
-    number, set_threads
+from .. import scene
+from .common import InputError, add_case_arguments, add_threads_argument, \
+    check_output_path, int_in, real_in, set_threads
+
+#: accepted ranges of the numerical options:
+#: --order in [6, 32]: Gauss-Legendre nodes per panel; the collocation needs 6 for its
+#: Legendre-tail refinement test, and beyond 32 the dense matrices grow with no gain
+ORDER_MIN, ORDER_MAX = 6, 32
+#: --tol and --mesh-tol in [1e-16, 1e-3]: below the unit round-off of double precision
+#: (1.1e-16) no relative change or Legendre tail can be measured (a tolerance the solver
+#: cannot meet above it ends with exit status 3 and a diagnosis); above 1e-3 the state is
+#: not converged to the digits the measurements report
+TOL_MIN, TOL_MAX = 1e-16, 1e-3
+#: --max-panels in [4, 1000]: 1000 panels of 16 nodes make dense matrices of
+#: (2 x 16000)^2 x 8 B = 8 GiB, a third of the machine the runs are made on
+MAX_PANELS_MAX = 1000
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -25,26 +40,54 @@ def add_parser(sub):
     add_case_arguments(p)
     p.add_argument("--out", required=True, help="output HDF5 file (written atomically)")
     p.add_argument("--seed", help="HDF5 state to continue from (a neighbouring state)")
-    p.add_argument("--bo-step", type=number("--bo-step", 0.0, strict=True), default=20.0,
-                   help="initial continuation step in Bo (default 20; halved on failure)")
-    p.add_argument("--order", type=int_at_least("--order", 6), default=16,
-                   help="Gauss-Legendre nodes per panel (default 16)")
-    p.add_argument("--mesh-tol", type=number("--mesh-tol", 0.0, strict=True), default=1e-10,
-                   help="panel refinement tolerance on the Legendre tails of psi, H, gamma "
-                   "(default 1e-10)")
-    p.add_argument("--tol", type=number("--tol", 0.0, strict=True), default=1e-9,
+    p.add_argument("--bo-step", type=real_in("--bo-step", 0.0, scene.BO_MAX, low_open=True),
+                   default=20.0, help=f"initial continuation step in Bo, in (0, "
+                   f"{scene.BO_MAX:g}] (default 20; halved on failure)")
+    p.add_argument("--order", type=int_in("--order", ORDER_MIN, ORDER_MAX), default=16,
+                   help=f"Gauss-Legendre nodes per panel, in [{ORDER_MIN}, {ORDER_MAX}] "
+                   "(default 16)")
+    p.add_argument("--mesh-tol", type=real_in("--mesh-tol", TOL_MIN, TOL_MAX),
+                   default=1e-10, help="panel refinement tolerance on the Legendre tails of "
+                   f"psi, H, gamma, in [{TOL_MIN:g}, {TOL_MAX:g}] (default 1e-10)")
+    p.add_argument("--tol", type=real_in("--tol", TOL_MIN, TOL_MAX), default=1e-9,
                    help="outer-iteration tolerance on the relative change of traction and "
-                   "state (default 1e-9; the first-kind traction solve is noisy at ~1e-10)")
-    p.add_argument("--max-panels", type=int_at_least("--max-panels", 4), default=240,
-                   help="refuse shapes that need more panels (default 240)")
+                   f"state, in [{TOL_MIN:g}, {TOL_MAX:g}] (default 1e-9; the first-kind "
+                   "traction solve is noisy at ~1e-10)")
+    p.add_argument("--max-panels", type=int_in("--max-panels", 4, MAX_PANELS_MAX),
+                   default=240, help=f"refuse shapes that need more panels, in [4, "
+                   f"{MAX_PANELS_MAX}] (default 240)")
     add_threads_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
     return p
 
 
+def read_seed(path, order):
+    """The seed state of ``--seed``, or InputError naming --seed and what it accepts."""
+    from ..steady.files import read_state
+
+    what = "--seed must be an HDF5 file written by tether steady"
+    if not Path(path).is_file():
+        raise InputError(f"{what}; {path!r} is not an existing file")
+    try:
+        seed = read_state(path)
+    except (OSError, KeyError, ValueError) as exc:
+        raise InputError(f"{what}; {path}: {exc}")
+    why = scene.delta_problem(seed.delta) or scene.bo_problem(seed.bond)
+    if why:
+        raise InputError(f"{what} at an accepted (Delta, Bo); {path} has (Delta, Bo) = "
+                         f"({seed.delta!r}, {seed.bond!r}), not in {scene.delta_range()} x "
+                         f"{scene.bo_range()}")
+    if seed.n != order:
+        raise InputError(f"--seed has {seed.n} nodes per panel but --order is {order}: "
+                         f"give --order {seed.n}")
+    return seed
+
+
 def run(args):
-    from ..steady.files import read_state, write_state
+    check_output_path("--out", args.out)
+    seed = read_seed(args.seed, args.order) if args.seed else None
+    from ..steady.files import write_state
     from ..analysis.measure import measure, profile_from_state
     from ..steady.continuation import continuation
     from ..steady.state import ConvergenceError, ResolutionError, SteadySettings
@@ -59,14 +102,6 @@ def run(args):
             print(f"[tether steady] {msg}", file=sys.stderr, flush=True)
 
     logging.basicConfig(level=logging.WARNING)
-    seed = None
-    if args.seed:
-        try:
-            seed = read_state(args.seed)
-        except (OSError, KeyError, ValueError) as exc:
-            raise InputError(f"--seed {args.seed}: cannot read a tether steady state ({exc})")
-        if seed.n != settings.n:
-            raise InputError(f"--seed has {seed.n} nodes per panel but --order is {settings.n}")
     t0 = time.perf_counter()
     try:
         state, path = continuation(args.delta, args.bo, seed=seed, settings=settings,
@@ -82,3 +117,4 @@ def run(args):
     progress(f"wrote {args.out}: U = {state.velocity:.10g}, tether radius "
              f"{m['tether_radius']:.6g}, length {m['tether_length']:.6g}, residual "
              f"{state.info['residual']:.1e}, {total:.1f} s")
+    return 0

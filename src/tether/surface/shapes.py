@@ -9,6 +9,11 @@ import numpy as np
 
 from .meridian import Meridian, MeridianError
 
+#: largest aspect ratio max(a, b) / min(a, b) of :func:`spheroid`: the graded panels reach
+#: down to theta ~ (minor/major)/2, and beyond ~1e6 their ends near the tip no longer join
+#: to the meridian's tolerance (measured: 1e6 builds, 1e8 fails)
+MAX_ASPECT_RATIO = 1e6
+
 
 def _check_positive(**kw):
     for name, v in kw.items():
@@ -45,6 +50,10 @@ def spheroid(axial, equatorial, n_uniform=8, n=16, grade=True):
     """
     _check_positive(axial=axial, equatorial=equatorial)
     a, b = float(axial), float(equatorial)
+    if max(a, b) > MAX_ASPECT_RATIO * min(a, b):
+        raise MeridianError(f"the aspect ratio max(axial, equatorial) / min(axial, "
+                            f"equatorial) must be in [1, {MAX_ASPECT_RATIO:g}], got "
+                            f"{max(a, b) / min(a, b):g}")
 
     def curve(t):
         return b * np.sin(t), -a * np.cos(t), b * np.cos(t), a * np.sin(t)

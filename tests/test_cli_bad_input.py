@@ -1,0 +1,195 @@
+"""Bad input to the command line, tried wholesale: every case exits with status 2, one
+message naming the option and its accepted range, and nothing written (no output file, no
+temporary, no checkpoint) -- checked before any computation starts."""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import pytest
+
+from tether.cli.main import main
+
+# a 1x1 PNG (the bytes of a real image file, not an HDF5 file)
+PNG = bytes.fromhex(
+    "89504e470d0a1a0a0000000d4948445200000001000000010806000000"
+    "1f15c4890000000d49444154789c6360000002000154a24f5d0000000049454e44ae426082")
+
+DRAG = ["drag", "--axial", "2", "--equatorial", "1"]
+STEADY = ["steady", "--delta", "0.93", "--bo", "10", "--out", "{out}", "--quiet"]
+EVOLVE = ["evolve", "--delta", "0.93", "--bo", "20", "--t-end", "0.004", "--grid", "48",
+          "--out", "{out}", "--quiet"]
+
+R_DELTA, R_BO = "(0, 4]", "[0, 5000]"
+R_AXIS, R_ASPECT = "[1e-06, 1e+06]", "[1, 200]"
+R_THREADS = "[1, 1024]"
+OUT_WORDS = ("--out", "writable directory")
+SEED_WORDS = ("--seed", "written by tether steady")
+INITIAL_WORDS = ("--initial", "'prolate' or an HDF5 file written by tether steady or "
+                 "tether evolve")
+
+
+def _opt(base, option, value):
+    """``base`` with ``option`` set to ``value`` (replaced if present, else appended)."""
+    argv = list(base)
+    if option in argv:
+        argv[argv.index(option) + 1] = value
+    else:
+        argv += [option, value]
+    return argv
+
+
+def _numbers(base, option, values, words):
+    return [(f"{base[0]} {option} {v}", _opt(base, option, v), words) for v in values]
+
+
+NON_FINITE = ["nan", "inf", "-inf"]
+CASES = (
+    # ---------------------------------------------------------------- tether drag
+    _numbers(DRAG, "--axial", NON_FINITE + ["-1", "0", "1e300", "1e-300", "x", ""],
+             ("--axial", R_AXIS))
+    + _numbers(DRAG, "--equatorial", NON_FINITE + ["-1", "0", "1e7", "one"],
+               ("--equatorial", R_AXIS))
+    + [("drag --axial 1e300 --equatorial 1", ["drag", "--axial", "1e300", "--equatorial", "1"],
+        ("--axial", R_AXIS)),
+       ("drag aspect ratio 1e6", ["drag", "--axial", "1e3", "--equatorial", "1e-3"],
+        ("--axial / --equatorial", "aspect ratio", R_ASPECT)),
+       ("drag aspect ratio 201 (prolate)", ["drag", "--axial", "201", "--equatorial", "1"],
+        ("aspect ratio", R_ASPECT)),
+       ("drag aspect ratio 300 (oblate)", ["drag", "--axial", "1", "--equatorial", "300"],
+        ("aspect ratio", R_ASPECT))]
+    + _numbers(DRAG, "--panels", ["1", "0", "-3", "129", "1e3", "2.5", "nan", "x"],
+               ("--panels", "[2, 128]"))
+    + _numbers(DRAG, "--order", ["1", "3", "33", "1000", "16.0", "x"], ("--order", "[4, 32]"))
+    + _numbers(DRAG, "--threads", ["0", "-1", "1025", "1.5", "x"], ("--threads", R_THREADS))
+    # ---------------------------------------------------------------- tether steady
+    + _numbers(STEADY, "--delta", NON_FINITE + ["-0.5", "0", "-0", "50", "4.0001", "x", ""],
+               ("--delta", R_DELTA))
+    + _numbers(STEADY, "--bo", NON_FINITE + ["-1", "-1e-300", "1e9", "5000.5", "ten"],
+               ("--bo", R_BO))
+    + _numbers(STEADY, "--bo-step", NON_FINITE + ["0", "-20", "1e9", "x"],
+               ("--bo-step", "(0, 5000]"))
+    + _numbers(STEADY, "--order", ["1", "5", "33", "1e9", "x"], ("--order", "[6, 32]"))
+    + _numbers(STEADY, "--tol", NON_FINITE + ["0", "-1e-9", "1e-20", "0.5", "x"],
+               ("--tol", "[1e-16, 0.001]"))
+    + _numbers(STEADY, "--mesh-tol", NON_FINITE + ["0", "-1", "1e-300", "1", "x"],
+               ("--mesh-tol", "[1e-16, 0.001]"))
+    + _numbers(STEADY, "--max-panels", ["1", "3", "1001", "1e9", "x"],
+               ("--max-panels", "[4, 1000]"))
+    + _numbers(STEADY, "--threads", ["0", "100000"], ("--threads", R_THREADS))
+    + _numbers(STEADY, "--seed", ["{txt}", "{png}", "{evolve}", "{other_h5}", "{missing}",
+                                  "{dir}"], SEED_WORDS)
+    + _numbers(STEADY, "--out", ["/proc/x.h5", "{txt}/x.h5", "{txt}/sub/x.h5", "{dir}"],
+               OUT_WORDS)
+    + [("steady without --bo", ["steady", "--delta", "0.93", "--out", "{out}"], ("--bo",))]
+    # ---------------------------------------------------------------- tether evolve
+    + _numbers(EVOLVE, "--delta", NON_FINITE + ["-1", "0", "50", "x"], ("--delta", R_DELTA))
+    + _numbers(EVOLVE, "--bo", NON_FINITE + ["-20", "1e9", "x"], ("--bo", R_BO))
+    + _numbers(EVOLVE, "--t-end", NON_FINITE + ["0", "-1", "1e9", "x"],
+               ("--t-end", "(0, 1e+06]"))
+    + _numbers(EVOLVE, "--tol", NON_FINITE + ["0", "-1e-6", "1e-12", "1", "x"],
+               ("--tol", "[1e-10, 0.01]"))
+    + _numbers(EVOLVE, "--stat-tol", ["nan", "0", "-1", "2"], ("--stat-tol", "(0, 1]"))
+    + _numbers(EVOLVE, "--stat-rate", ["inf", "0", "-1e-3", "5"], ("--stat-rate", "(0, 1]"))
+    + _numbers(EVOLVE, "--grid", ["0", "8", "20", "4104", "1e9", "48.0", "x"],
+               ("--grid", "[16, 4096], a multiple of 8"))
+    + [("evolve --grid above --max-grid", _opt(EVOLVE, "--grid", "1024"),
+        ("--grid", "at most --max-grid (640)"))]
+    + _numbers(EVOLVE, "--max-grid", ["8", "-1", "5000", "x"], ("--max-grid", "[16, 4096]"))
+    + _numbers(EVOLVE, "--dt-max", NON_FINITE + ["0", "-1e-3", "2"], ("--dt-max", "(0, 1]"))
+    + _numbers(EVOLVE, "--filter-order", ["-1", "101", "16.5"], ("--filter-order", "[0, 100]"))
+    + _numbers(EVOLVE, "--max-steps", ["0", "-5", "2000000000", "x"],
+               ("--max-steps", "[1, 1000000000]"))
+    + _numbers(EVOLVE, "--max-wall", NON_FINITE + ["0", "-1", "1e10"],
+               ("--max-wall", "(0, 1e+09]"))
+    + _numbers(EVOLVE, "--checkpoint-seconds", NON_FINITE + ["0", "-60", "x"],
+               ("--checkpoint-seconds", "(0, 1e+09]"))
+    + _numbers(EVOLVE, "--snapshots", ["a,b", "-1", "0,nan", "0,inf", "0,1e9", ","],
+               ("--snapshots", "[0, 1e+06]"))
+    + _numbers(EVOLVE, "--threads", ["0", "x"], ("--threads", R_THREADS))
+    + _numbers(EVOLVE, "--initial", ["{txt}", "{png}", "{other_h5}", "{missing}", "{dir}"],
+               INITIAL_WORDS)
+    + _numbers(EVOLVE, "--out", ["/proc/x.h5", "{txt}/x.h5", "{dir}"], OUT_WORDS)
+)
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory):
+    """Files of the wrong kinds: a text file, a PNG, an HDF5 file of no tether format, a
+    directory, a missing path, and a real (incomplete) tether evolve file."""
+    d = tmp_path_factory.mktemp("inputs")
+    (d / "notes.txt").write_text("Delta = 0.93, Bo = 10\n")
+    (d / "image.png").write_bytes(PNG)
+    with h5py.File(d / "other.h5", "w") as f:
+        f.attrs["format"] = "something-else"
+        f.create_dataset("r", data=[0.0, 1.0])
+    (d / "a_directory").mkdir()
+    evolve_file = d / "run.h5"
+    # one step of a cheap run, stopped by the step cap: exit 4, a complete-format file
+    assert main(EVOLVE[:-3] + ["--out", str(evolve_file), "--max-steps", "1", "--quiet"]) == 4
+    return dict(txt=d / "notes.txt", png=d / "image.png", other_h5=d / "other.h5",
+                dir=d / "a_directory", missing=d / "no_such_file.h5", evolve=evolve_file)
+
+
+def _tree(*dirs):
+    return {str(p): p.stat().st_size if p.is_file() else None
+            for d in dirs for p in sorted(Path(d).rglob("*"))}
+
+
+def _fill(argv, inputs, out):
+    names = dict(inputs, out=out)
+    return [a.format(**{k: str(v) for k, v in names.items()}) for a in argv]
+
+
+def _run_in_process(argv, capsys):
+    try:
+        code = main(argv)
+    except SystemExit as exc:     # argparse's errors
+        code = exc.code
+    return code, capsys.readouterr().err
+
+
+@pytest.mark.parametrize("label, argv, words", CASES, ids=[c[0] for c in CASES])
+def test_bad_input_exits_2_names_the_option_and_range_writes_nothing(
+        label, argv, words, inputs, tmp_path, capsys):
+    work = tmp_path / "work"
+    work.mkdir()
+    out = work / "out.h5"
+    argv = _fill(argv, inputs, out)
+    before = _tree(tmp_path, inputs["txt"].parent)
+    code, err = _run_in_process(argv, capsys)
+    assert code == 2, (label, code, err)
+    for w in words:
+        assert w in err, (label, w, err)
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()[-1]) < 400      # one readable line, not a dump
+    assert _tree(tmp_path, inputs["txt"].parent) == before, label
+    assert not Path("/proc/x.h5").exists()
+
+
+SUBPROCESS_CASES = [
+    (["drag", "--axial", "1e300", "--equatorial", "1"], ("--axial", R_AXIS)),
+    (["drag", "--axial", "300", "--equatorial", "1"], ("aspect ratio", R_ASPECT)),
+    (["steady", "--delta", "50", "--bo", "10", "--out", "{out}"], ("--delta", R_DELTA)),
+    (["steady", "--delta", "0.93", "--bo", "1e9", "--out", "{out}"], ("--bo", R_BO)),
+    (["steady", "--delta", "0.93", "--bo", "10", "--seed", "{png}", "--out", "{out}"],
+     SEED_WORDS),
+    (EVOLVE[:-3] + ["--out", "/proc/x.h5"], OUT_WORDS),
+    (EVOLVE[:-3] + ["--initial", "{txt}", "--out", "{out}"], INITIAL_WORDS),
+]
+
+
+@pytest.mark.parametrize("argv, words", SUBPROCESS_CASES,
+                         ids=[" ".join(c[0][:3]) for c in SUBPROCESS_CASES])
+def test_console_script_exit_status(argv, words, inputs, tmp_path):
+    # the installed entry point, as a user or the workflow calls it
+    exe = shutil.which("tether") or str(Path(sys.executable).parent / "tether")
+    out = tmp_path / "out.h5"
+    proc = subprocess.run([exe, *_fill(argv, inputs, out)], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    for w in words:
+        assert w in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert list(tmp_path.iterdir()) == []
