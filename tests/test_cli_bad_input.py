@@ -9,7 +9,9 @@ from pathlib import Path
 import h5py
 import pytest
 
-from tether.cli.main import main
+from tether.cli.main import attach_negative_numbers, main
+from tether.surface.meridian import MeridianError
+from tether.surface.shapes import MAX_ASPECT_RATIO, spheroid
 
 # a 1x1 PNG (the bytes of a real image file, not an HDF5 file)
 PNG = bytes.fromhex(
@@ -193,3 +195,18 @@ def test_console_script_exit_status(argv, words, inputs, tmp_path):
         assert w in proc.stderr
     assert "Traceback" not in proc.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_negative_numbers_in_exponent_form_reach_the_range_check():
+    # argparse alone reads "-1e-9" and "-inf" as options ("expected one argument")
+    assert attach_negative_numbers(["steady", "--bo", "-1e-9", "--tol", "-inf", "--quiet"]) \
+        == ["steady", "--bo=-1e-9", "--tol=-inf", "--quiet"]
+    assert attach_negative_numbers(["drag", "--axial", "-1"]) == ["drag", "--axial=-1"]
+
+
+def test_spheroid_builder_refuses_aspect_ratios_it_cannot_mesh():
+    # measured: the graded meridian builds at aspect ratio 1e6 and fails to join at 1e8
+    assert spheroid(1.0, 1.0 / MAX_ASPECT_RATIO).n_panels > 8
+    for a, b in ((1e300, 1.0), (1.0, 1e-8)):
+        with pytest.raises(MeridianError, match=r"aspect ratio .* must be in \[1, 1e\+06\]"):
+            spheroid(a, b)

@@ -83,7 +83,7 @@ def add_parser(subparsers):
     p.add_argument("--resume", action="store_true",
                    help="continue from OUT.partial (a checkpoint of the same run)")
     p.add_argument("--snapshots", type=_times, default=None,
-                   help="comma-separated snapshot times (default: 11 evenly spaced with "
+                   help="comma-separated snapshot times in [0, 1e6] (default: 11 evenly spaced with "
                    "--t-end, else 0 and 1e-3 * 2^(k/2))")
     p.add_argument("--tol", type=real_in("--tol", TOL_MIN, TOL_MAX), default=1e-6,
                    help="local error tolerance: normal displacement per step in R0, in "
