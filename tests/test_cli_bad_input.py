@@ -82,6 +82,10 @@ CASES = (
     + _numbers(STEADY, "--threads", ["0", "100000"], ("--threads", R_THREADS))
     + _numbers(STEADY, "--seed", ["{txt}", "{png}", "{evolve}", "{other_h5}", "{missing}",
                                   "{dir}"], SEED_WORDS)
+    + [("steady --seed a state of another --order", _opt(STEADY, "--seed", "{steady}")
+        + ["--order", "8"], ("--seed has 16 nodes per panel but --order is 8",)),
+       ("steady --seed a state at Delta = 50", _opt(STEADY, "--seed", "{steady_d50}"),
+        SEED_WORDS + ("(50.0, 0.0)", f"{R_DELTA} x {R_BO}"))]
     + _numbers(STEADY, "--out", ["/proc/x.h5", "{txt}/x.h5", "{txt}/sub/x.h5", "{dir}"],
                OUT_WORDS)
     + [("steady without --bo", ["steady", "--delta", "0.93", "--out", "{out}"], ("--bo",))]
@@ -130,8 +134,16 @@ def inputs(tmp_path_factory):
     evolve_file = d / "run.h5"
     # one step of a cheap run, stopped by the step cap: exit 4, a complete-format file
     assert main(EVOLVE[:-3] + ["--out", str(evolve_file), "--max-steps", "1", "--quiet"]) == 4
+    # a real tether steady state (the cheapest: Bo = 0), and a copy claiming Delta = 50
+    steady_file = d / "state.h5"
+    assert main(["steady", "--delta", "0.93", "--bo", "0", "--quiet", "--out",
+                 str(steady_file)]) == 0
+    shutil.copyfile(steady_file, d / "state_d50.h5")
+    with h5py.File(d / "state_d50.h5", "r+") as f:
+        f.attrs["delta"] = 50.0
     return dict(txt=d / "notes.txt", png=d / "image.png", other_h5=d / "other.h5",
-                dir=d / "a_directory", missing=d / "no_such_file.h5", evolve=evolve_file)
+                dir=d / "a_directory", missing=d / "no_such_file.h5", evolve=evolve_file,
+                steady=steady_file, steady_d50=d / "state_d50.h5")
 
 
 def _tree(*dirs):

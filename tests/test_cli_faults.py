@@ -70,7 +70,8 @@ def _mtime(path):
 
 def _killed_run(args, out, rng, duration, mid_write, *extra, after_checkpoint=False):
     """Start the command, SIGKILL its process group at a random point; returns (the exit
-    status, whether the output's temporary existed when it was killed).  ``mid_write``:
+    status, what it left at its temporary: False if there was none when it was killed,
+    else :func:`_half_file`).  ``mid_write``:
     a few milliseconds after the output's temporary appears; ``after_checkpoint``: up to
     0.3 s after the run wrote a new checkpoint; else at a random time."""
     partial = out.with_name(out.name + ".partial")
@@ -101,7 +102,20 @@ def _killed_run(args, out, rng, duration, mid_write, *extra, after_checkpoint=Fa
         os.killpg(proc.pid, signal.SIGKILL)
     except ProcessLookupError:
         pass
-    return proc.wait(), hit
+    return proc.wait(), hit and _half_file(tmp)
+
+
+def _half_file(tmp):
+    """What the killed writer left at its temporary: "half" (not a readable HDF5 file),
+    "whole" (readable: killed between the last byte and the rename) or "none"."""
+    if not tmp.exists():
+        return "none"
+    try:
+        with h5py.File(tmp, "r") as f:
+            f.visit(lambda name: None)
+        return "whole"
+    except OSError:
+        return "half"
 
 
 def _stray_files(directory, keep):
@@ -129,9 +143,9 @@ def test_steady_killed_while_overwriting_leaves_the_old_or_the_new_file(tmp_path
         # besides the output, at most the killed writer's temporary is left
         stray = _stray_files(tmp_path, {"ref_new.h5", "ref_old.h5", "state.h5"})
         assert all(".tmp-" in s for s in stray) and len(stray) <= k + 1, stray
-    print("steady kills (mid_write, exit status, temporary present, file):", outcomes)
+    print("steady kills (mid_write, exit status, temporary left, file):", outcomes)
     assert any(o[1] == -signal.SIGKILL for o in outcomes)
-    assert any(o[2] for o in outcomes), "no kill landed during the write"
+    assert any(o[2] in ("half", "whole") for o in outcomes), "no kill landed in the write"
     # the next writer finishes and removes the dead writers' temporaries
     _run(STEADY_NEW, out)
     assert science_digest(out) == new
@@ -179,9 +193,9 @@ def test_evolve_killed_while_overwriting_leaves_the_old_or_the_new_file(tmp_path
         if partial.exists():                 # a checkpoint, if any, is a whole file too
             record = read_record(partial)
             assert not record.complete and record.state.steps > 0
-    print("evolve kills (mid_write, exit status, temporary present, file):", outcomes)
+    print("evolve kills (mid_write, exit status, temporary left, file):", outcomes)
     assert any(o[1] == -signal.SIGKILL for o in outcomes)
-    assert any(o[2] for o in outcomes), "no kill landed during the write"
+    assert any(o[2] in ("half", "whole") for o in outcomes), "no kill landed in the write"
     _run(EVOLVE_NEW, out, "--checkpoint-seconds", "0.05")
     assert _evolve_content(out) == new
     assert _stray_files(tmp_path, {"ref_new.h5", "ref_old.h5", "run.h5"}) == []

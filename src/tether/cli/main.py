@@ -4,9 +4,11 @@
 * ``tether steady``: one stationary settling vesicle (:mod:`tether.cli.steady`);
 * ``tether evolve``: the time-dependent settling (:mod:`tether.cli.evolve`).
 
-Errors in the input are reported as one line naming the parameter, exit status 2.  A
-solver that does not converge exits with status 3, writes nothing at the output path and
-explains why on stderr.
+Errors in the input are reported as one line naming the option and its accepted range,
+exit status 2, before any computation and with nothing written (the ranges of Delta and Bo
+are those of :mod:`tether.scene`; each subcommand's help gives the others).  A solver that
+does not converge exits with status 3, writes nothing at the output path and explains why
+on stderr.
 """
 import argparse
 import sys
