@@ -23,7 +23,7 @@ STEADY = ["steady", "--delta", "0.93", "--bo", "10", "--out", "{out}", "--quiet"
 EVOLVE = ["evolve", "--delta", "0.93", "--bo", "20", "--t-end", "0.004", "--grid", "48",
           "--out", "{out}", "--quiet"]
 
-R_DELTA, R_BO = "(0, 4]", "[0, 5000]"
+R_DELTA, R_BO = "(0, 3.5]", "[0, 5000]"
 R_AXIS, R_ASPECT = "[1e-06, 1e+06]", "[1, 200]"
 R_THREADS = "[1, 1024]"
 OUT_WORDS = ("--out", "writable directory")
@@ -66,7 +66,7 @@ CASES = (
     + _numbers(DRAG, "--order", ["1", "3", "33", "1000", "16.0", "x"], ("--order", "[4, 32]"))
     + _numbers(DRAG, "--threads", ["0", "-1", "1025", "1.5", "x"], ("--threads", R_THREADS))
     # ---------------------------------------------------------------- tether steady
-    + _numbers(STEADY, "--delta", NON_FINITE + ["-0.5", "0", "-0", "50", "4.0001", "x", ""],
+    + _numbers(STEADY, "--delta", NON_FINITE + ["-0.5", "0", "-0", "50", "3.5001", "4", "x", ""],
                ("--delta", R_DELTA))
     + _numbers(STEADY, "--bo", NON_FINITE + ["-1", "-1e-300", "1e9", "5000.5", "ten"],
                ("--bo", R_BO))

@@ -15,9 +15,9 @@ def test_volume_and_area():
 
 
 @pytest.mark.parametrize("delta, bo, word, accepted", [
-    (0.0, 10.0, "delta", "(0, 4]"), (-0.5, 10.0, "delta", "(0, 4]"),
-    (np.nan, 10.0, "delta", "(0, 4]"), (np.inf, 1.0, "delta", "(0, 4]"),
-    (50.0, 10.0, "delta", "(0, 4]"), (4.0 + 1e-12, 10.0, "delta", "(0, 4]"),
+    (0.0, 10.0, "delta", "(0, 3.5]"), (-0.5, 10.0, "delta", "(0, 3.5]"),
+    (np.nan, 10.0, "delta", "(0, 3.5]"), (np.inf, 1.0, "delta", "(0, 3.5]"),
+    (50.0, 10.0, "delta", "(0, 3.5]"), (scene.DELTA_MAX + 1e-12, 10.0, "delta", "(0, 3.5]"),
     (0.93, -1.0, "bo", "[0, 5000]"), (0.93, np.nan, "bo", "[0, 5000]"),
     (0.93, 1e9, "bo", "[0, 5000]"), (0.93, 5000.001, "bo", "[0, 5000]")])
 def test_bad_case_names_the_parameter_and_the_range(delta, bo, word, accepted):
@@ -29,7 +29,7 @@ def test_bad_case_names_the_parameter_and_the_range(delta, bo, word, accepted):
 def test_range_ends_are_accepted():
     for delta, bo in ((scene.DELTA_MAX, 0.0), (1e-9, scene.BO_MAX), (0.3, 5000.0)):
         scene.check_case(delta, bo)
-    assert scene.delta_range() == "(0, 4]" and scene.delta_range(True) == "[0, 4]"
+    assert scene.delta_range() == "(0, 3.5]" and scene.delta_range(True) == "[0, 3.5]"
     assert scene.bo_range() == "[0, 5000]"
 
 
@@ -47,3 +47,12 @@ def test_both_solvers_use_the_same_wording():
         messages.append(str(info.value))
     assert messages[0] == messages[1] == \
         "bo (Bond number) must be a finite number in [0, 5000], got -2.0"
+
+
+def test_the_largest_accepted_excess_area_is_solved_at_bo_0():
+    # the end of the accepted range is a case the stationary solver reaches (measured: it
+    # also converges at Delta = 3.9 and fails at 4, past which the prolate branch ends)
+    from tether.steady.continuation import continuation
+
+    state, _ = continuation(scene.DELTA_MAX, 0.0)
+    assert state.delta == scene.DELTA_MAX and state.info["residual"] < 1e-8

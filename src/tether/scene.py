@@ -12,11 +12,12 @@ import numpy as np
 
 VOLUME = 4.0 * np.pi / 3.0
 
-#: largest accepted excess area: Delta <= 4 keeps the reduced volume
-#: v = (1 + Delta / (4 pi))^(-3/2) >= 0.66, inside 0.652 < v < 1 where the prolate shape
-#: (from which the continuation and the time-dependent runs start) is the bending-energy
-#: minimum of the free vesicle (Seifert, Berndl & Lipowsky, Phys. Rev. A 44, 1182 (1991)).
-DELTA_MAX = 4.0
+#: largest accepted excess area: the prolate branch from which the continuation and the
+#: time-dependent runs start is the bending-energy minimum of the free vesicle only for a
+#: reduced volume v = (1 + Delta / (4 pi))^(-3/2) > 0.652, i.e. Delta < 4.15 (Seifert,
+#: Berndl & Lipowsky, Phys. Rev. A 44, 1182 (1991)), and the Bo = 0 shape solve converges
+#: up to Delta = 3.9 (21 s) but not at 4 (measured); 3.5 (v = 0.69) keeps a margin
+DELTA_MAX = 3.5
 #: largest accepted Bond number: the experiments the model describes span Bo in [0, 5000]
 #: (Boedec, Jaeger & Leonetti, Phys. Rev. E 88, 010702(R) (2013)).
 BO_MAX = 5000.0
@@ -28,7 +29,7 @@ def area(delta):
 
 
 def delta_range(allow_sphere=False):
-    """The accepted range of the excess area, as text: "(0, 4]" or "[0, 4]"."""
+    """The accepted range of the excess area, as text: "(0, 3.5]" or "[0, 3.5]"."""
     return f"{'[' if allow_sphere else '('}0, {DELTA_MAX:g}]"
 
 
