@@ -63,7 +63,7 @@ CASES = (
         ("aspect ratio", R_ASPECT))]
     + _numbers(DRAG, "--panels", ["1", "0", "-3", "129", "1e3", "2.5", "nan", "x"],
                ("--panels", "[2, 128]"))
-    + _numbers(DRAG, "--order", ["1", "3", "33", "1000", "16.0", "x"], ("--order", "[4, 32]"))
+    + _numbers(DRAG, "--order", ["1", "4", "33", "1000", "16.0", "x"], ("--order", "[5, 32]"))
     + _numbers(DRAG, "--threads", ["0", "-1", "1025", "1.5", "x"], ("--threads", R_THREADS))
     # ---------------------------------------------------------------- tether steady
     + _numbers(STEADY, "--delta", NON_FINITE + ["-0.5", "0", "-0", "50", "3.5001", "4", "x", ""],
@@ -207,6 +207,15 @@ def test_console_script_exit_status(argv, words, inputs, tmp_path):
         assert w in proc.stderr
     assert "Traceback" not in proc.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_range_ends_are_accepted_by_drag():
+    from tether.cli.drag import check_aspect_ratio
+
+    check_aspect_ratio(1e-6, 2e-4)       # 200 up to round-off: the end of the range
+    check_aspect_ratio(200.0, 1.0)
+    with pytest.raises(ValueError, match=r"aspect ratio max/min must be in \[1, 200\]"):
+        check_aspect_ratio(1.0, 200.001)
 
 
 def test_negative_numbers_in_exponent_form_reach_the_range_check():

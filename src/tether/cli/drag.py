@@ -13,9 +13,12 @@ SEMI_AXIS_MIN, SEMI_AXIS_MAX = 1e-6, 1e6
 #: aspect ratio max/min of the semi-axes at most 200: the resistance solve is tested
 #: against the exact drag up to aspect ratio 200 (tests/test_bie_rigid.py)
 MAX_ASPECT_RATIO = 200.0
-#: --panels in [2, 128] and --order in [4, 32]: the dense system has 2 x panels x order
-#: unknowns (plus the tip refinement); 128 x 32 nodes make a 0.5 GiB matrix
-PANELS_MAX, ORDER_MIN, ORDER_MAX = 128, 4, 32
+#: --panels in [2, 128]: the dense system has 2 x panels x order unknowns (plus the tip
+#: refinement); measured: 128 panels x 32 nodes at aspect ratio 200 took 31 s and 2.5 GB
+#: --order in [5, 32]: with 4 nodes the interpolants of coarse panels miss the axis or
+#: their neighbour (measured: 24 of 400 random spheroids in range fail to build, none
+#: with 5 or 6 nodes)
+PANELS_MAX, ORDER_MIN, ORDER_MAX = 128, 5, 32
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -52,7 +55,7 @@ def add_parser(sub):
 def check_aspect_ratio(axial, equatorial):
     """InputError unless max/min of the semi-axes is at most MAX_ASPECT_RATIO."""
     ratio = max(axial, equatorial) / min(axial, equatorial)
-    if ratio > MAX_ASPECT_RATIO:
+    if ratio > MAX_ASPECT_RATIO * (1 + 1e-12):     # 2e-4 / 1e-6 is 200 to round-off
         raise InputError(f"--axial / --equatorial: the aspect ratio max/min must be in "
                          f"[1, {MAX_ASPECT_RATIO:g}] (the range the resistance solve is "
                          f"tested on), got {ratio:.6g}")
