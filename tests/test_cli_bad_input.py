@@ -77,8 +77,8 @@ CASES = (
                ("--tol", "[1e-16, 0.001]"))
     + _numbers(STEADY, "--mesh-tol", NON_FINITE + ["0", "-1", "1e-300", "1", "x"],
                ("--mesh-tol", "[1e-16, 0.001]"))
-    + _numbers(STEADY, "--max-panels", ["1", "3", "1001", "1e9", "x"],
-               ("--max-panels", "[4, 1000]"))
+    + _numbers(STEADY, "--max-panels", ["1", "4", "11", "1001", "1e9", "x"],
+               ("--max-panels", "[12, 1000]"))
     + _numbers(STEADY, "--threads", ["0", "100000"], ("--threads", R_THREADS))
     + _numbers(STEADY, "--seed", ["{txt}", "{png}", "{evolve}", "{other_h5}", "{missing}",
                                   "{dir}"], SEED_WORDS)
@@ -231,3 +231,10 @@ def test_spheroid_builder_refuses_aspect_ratios_it_cannot_mesh():
     for a, b in ((1e300, 1.0), (1.0, 1e-8)):
         with pytest.raises(MeridianError, match=r"aspect ratio .* must be in \[1, 1e\+06\]"):
             spheroid(a, b)
+
+
+def test_max_panels_minimum_is_the_first_mesh():
+    from tether.cli.steady import MAX_PANELS_MIN
+    from tether.steady.state import SteadySettings
+
+    assert MAX_PANELS_MIN == SteadySettings().initial_panels

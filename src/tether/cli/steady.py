@@ -21,9 +21,11 @@ ORDER_MIN, ORDER_MAX = 6, 32
 #: cannot meet above it ends with exit status 3 and a diagnosis); above 1e-3 the state is
 #: not converged to the digits the measurements report
 TOL_MIN, TOL_MAX = 1e-16, 1e-3
-#: --max-panels in [4, 1000]: 1000 panels of 16 nodes make dense matrices of
-#: (2 x 16000)^2 x 8 B = 8 GiB, a third of the machine the runs are made on
-MAX_PANELS_MAX = 1000
+#: --max-panels in [12, 1000]: the first (Bo = 0) mesh has 12 panels
+#: (tether.steady.state.SteadySettings.initial_panels); 1000 panels of 16 nodes make
+#: dense matrices of (2 x 16000)^2 x 8 B = 8 GiB, a third of the machine the runs are
+#: made on
+MAX_PANELS_MIN, MAX_PANELS_MAX = 12, 1000
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -53,9 +55,10 @@ def add_parser(sub):
                    help="outer-iteration tolerance on the relative change of traction and "
                    f"state, in [{TOL_MIN:g}, {TOL_MAX:g}] (default 1e-9; the first-kind "
                    "traction solve is noisy at ~1e-10)")
-    p.add_argument("--max-panels", type=int_in("--max-panels", 4, MAX_PANELS_MAX),
-                   default=240, help=f"refuse shapes that need more panels, in [4, "
-                   f"{MAX_PANELS_MAX}] (default 240)")
+    p.add_argument("--max-panels", type=int_in("--max-panels", MAX_PANELS_MIN,
+                                                MAX_PANELS_MAX),
+                   default=240, help=f"refuse shapes that need more panels, in "
+                   f"[{MAX_PANELS_MIN}, {MAX_PANELS_MAX}] (default 240)")
     add_threads_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
