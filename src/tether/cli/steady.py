@@ -75,7 +75,9 @@ def read_seed(path, order):
     try:
         seed = read_state(path)
     except (OSError, KeyError, ValueError) as exc:
-        raise InputError(f"{what}; {path}: {exc}")
+        # (read_state's ValueError names the file; OSError and KeyError do not)
+        raise InputError(f"{what}; {exc}" if type(exc) is ValueError
+                         else f"{what}; {path}: {exc!r}")
     why = scene.delta_problem(seed.delta) or scene.bo_problem(seed.bond)
     if why:
         raise InputError(f"{what} at an accepted (Delta, Bo); {path} has (Delta, Bo) = "
