@@ -12,11 +12,12 @@ properties:
     description: settings of every `tether steady` job
     type: object
     properties:
-      order: {type: integer, minimum: 6}
-      mesh_tol: {$ref: "#/definitions/positive"}
-      tol: {$ref: "#/definitions/positive"}
-      max_panels: {type: integer, minimum: 4}
-      bo_step: {$ref: "#/definitions/positive"}
+      # the accepted ranges of the matching `tether steady` options (tether.cli.steady)
+      order: {type: integer, minimum: 6, maximum: 32}
+      mesh_tol: {type: number, minimum: 1.0e-16, maximum: 1.0e-3}
+      tol: {type: number, minimum: 1.0e-16, maximum: 1.0e-3}
+      max_panels: {type: integer, minimum: 12, maximum: 1000}
+      bo_step: {type: number, exclusiveMinimum: 0, maximum: 5000}
     required: [order, mesh_tol, tol, max_panels, bo_step]
     additionalProperties: false
   chains:

@@ -51,8 +51,14 @@ BAD = [
     ("run name with a path", merged(run="../elsewhere"), ["config['run']", "does not match"]),
     ("unknown steady key", merged(steady={**CI["steady"], "speed": 3}),
      ["config['steady']", "speed"]),
-    ("zero panels", merged(steady={**CI["steady"], "max_panels": 1}),
-     ["config['steady']['max_panels']", "4"]),
+    ("too few panels", merged(steady={**CI["steady"], "max_panels": 4}),
+     ["config['steady']['max_panels']", "12"]),
+    ("absurd tolerance", merged(steady={**CI["steady"], "mesh_tol": 0.5}),
+     ["config['steady']['mesh_tol']", "0.001"]),
+    ("absurd Delta", merged(chains=CI_CHAINS + chains((50, [100]))),
+     ["config['chains'][6]", "delta", "3.5"]),
+    ("absurd Bo", merged(chains=CI_CHAINS + chains((0.6, [1e9]))),
+     ["config['chains'][6]", "bo", "5000"]),
 ]
 
 
