@@ -225,12 +225,13 @@ rule paper_benchmarks:
 
 rule blas_threads:
     """Dense solves with 1 or 2 BLAS threads beside a busy process (why every job uses 1).
-    It takes both cores, so that no other job of the DAG runs beside its timings."""
+    It takes both cores of a 2-core run (threads are capped by --cores), so that no other
+    job of the DAG runs beside its timings."""
     output:
         "data/benchmarks/blas_threads.csv",
     log:
         "logs/blas_threads.log",
-    threads: workflow.cores
+    threads: 2
     conda:
         ENV
     shell:
@@ -290,6 +291,9 @@ rule steady_state:
         "logs/steady/d{delta}_bo{bo}.log",
     benchmark:
         f"{RUNTIME}/steady/d{{delta}}_bo{{bo}}.tsv"
+    # on a cluster, --group-components steady=N packs N whole chains into one job
+    # (profiles/slurm); local runs ignore groups
+    group: "steady"
     threads: 1
     resources:
         mem_mb=2000,
