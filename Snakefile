@@ -30,7 +30,8 @@ validate(config, "config/schema.yaml")
 
 # Light post-processing (seconds each): on a cluster, Snakemake runs these itself on the
 # submitting node instead of queueing one SLURM job for each.
-localrules: stationary_table, runtime_table, fit_lambda, fig2_shapes, fig3_profiles, fig4_tension
+localrules: stationary_table, runtime_table, fit_lambda, fig1_dynamics, fig2_shapes,
+    fig3_profiles, fig4_tension, paper
 
 ENV = "envs/environment.yml"
 RUNTIME = "data/benchmarks/runtime"

@@ -20,7 +20,10 @@
 #   WORK          where the two copies go (default: a new folder under /tmp, kept)
 #   RUN_TIMEOUT   seconds allowed to each Snakemake run (default 1800)
 #   SLURM_UP=0    use a cluster that is already up instead of starting (and stopping) one
-# Prints the wall time of each run and the number of SLURM jobs submitted.
+#   UNGROUPED=1   also run the SLURM profile on a copy whose Snakefile has its `group:`
+#                 and `localrules:` lines removed (every job its own SLURM job), to
+#                 measure what the grouping saves; checked against the local run too
+# Prints the wall time of each run (with the load average) and the SLURM jobs submitted.
 set -euo pipefail
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
 HERE="$REPO/.ci/slurm"
@@ -29,6 +32,10 @@ RESULTS=${RESULTS:-data}
 RUN_TIMEOUT=${RUN_TIMEOUT:-1800}
 WORK=${WORK:-$(mktemp -d /tmp/tether-slurm.XXXXXX)}
 export OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1
+if ! git -C "$REPO" rev-parse --git-dir > /dev/null 2>&1; then
+  echo "run.sh: $REPO is not a git checkout (the copies are made of its tracked files)" >&2
+  exit 2
+fi
 
 if [ "${SLURM_UP:-1}" != 0 ]; then
   trap 'bash "$HERE/down.sh"' EXIT
@@ -50,12 +57,16 @@ run() {  # run <name> <snakemake arguments...>: one timed run in $WORK/<name>
   local name=$1 start rc=0
   shift
   copy "$WORK/$name"
+  if [ "$name" = slurm-ungrouped ]; then
+    sed -i -e '/^ *group: /d' -e '/^localrules:/d' "$WORK/$name/Snakefile"
+  fi
   echo "== $name run: snakemake $* (load: $(cut -d' ' -f1-3 /proc/loadavg))"
   start=$(date +%s)
   (cd "$WORK/$name" &&
      timeout -s INT -k 60 "$RUN_TIMEOUT" snakemake "$@" --configfile "$CONFIG" \
        > snakemake.log 2>&1) || rc=$?
-  echo "$name: $(( $(date +%s) - start )) s wall, exit $rc (log $WORK/$name/snakemake.log)"
+  echo "$name: $(( $(date +%s) - start )) s wall, exit $rc, load after:" \
+       "$(cut -d' ' -f1-3 /proc/loadavg) (log $WORK/$name/snakemake.log)"
   if [ "$rc" -ne 0 ]; then
     tail -n 40 "$WORK/$name/snakemake.log"
     [ "$rc" -eq 124 ] && echo "$name: stopped by the ${RUN_TIMEOUT} s timeout"
@@ -67,9 +78,17 @@ run() {  # run <name> <snakemake arguments...>: one timed run in $WORK/<name>
   fi
 }
 
+submitted() {  # submitted <name>: SLURM jobs the run submitted
+  grep -c 'has been submitted with SLURM jobid' "$WORK/$1/snakemake.log" || true
+}
+
 run local --cores 2
 run slurm --profile profiles/slurm
-echo "slurm: $(grep -c 'has been submitted with SLURM jobid' "$WORK/slurm/snakemake.log")" \
-     "SLURM jobs submitted"
+echo "slurm: $(submitted slurm) SLURM jobs submitted"
 python "$HERE/compare.py" "$WORK/local/$RESULTS" "$WORK/slurm/$RESULTS"
+if [ "${UNGROUPED:-0}" = 1 ]; then
+  run slurm-ungrouped --profile profiles/slurm
+  echo "slurm-ungrouped: $(submitted slurm-ungrouped) SLURM jobs submitted"
+  python "$HERE/compare.py" "$WORK/local/$RESULTS" "$WORK/slurm-ungrouped/$RESULTS"
+fi
 echo "SLURM stage: ${SECONDS} s in all"
