@@ -29,7 +29,8 @@ slurm-init-seconds-before-status-checks: 10
 # (rule steady_state, group "steady") run in one job, and this many chains share a job,
 # side by side on as many cores: a job of 2 chains asks for 2 CPUs, 2 x 2000 MB and
 # the sum of its states' `runtime` along the longer chain (30 min each: 2 h for 4
-# states).  SITE: more chains per job make fewer, wider, longer jobs.
+# states).  SITE: more chains per job make fewer, wider jobs; never more than the CPUs
+# of one node, or the job is accepted but never starts (squeue: PartitionConfig).
 group-components:
   - steady=2
 
