@@ -58,7 +58,10 @@ run() {  # run <name> <snakemake arguments...>: one timed run in $WORK/<name>
   shift
   copy "$WORK/$name"
   if [ "$name" = slurm-ungrouped ]; then
-    sed -i -e '/^ *group: /d' -e '/^localrules:/d' "$WORK/$name/Snakefile"
+    # drop every `group:` line and the `localrules:` statement with its continuation lines
+    awk 'skip && /^[ \t]/ { next } { skip = 0 }
+         /^localrules:/ { skip = 1; next }
+         !/^[ \t]*group: / { print }' "$REPO/Snakefile" > "$WORK/$name/Snakefile"
   fi
   echo "== $name run: snakemake $* (load: $(cut -d' ' -f1-3 /proc/loadavg))"
   start=$(date +%s)
