@@ -35,6 +35,21 @@ include: "rules/studies.smk"
 include: "rules/benchmarks.smk"
 
 
+# Light post-processing (seconds each): on a cluster, Snakemake runs these itself on the
+# submitting node instead of queueing one SLURM job for each.
+localrules:
+    all,
+    stationary_table,
+    runtime_table,
+    fit_lambda,
+    fig1_dynamics,
+    fig2_shapes,
+    fig3_profiles,
+    fig4_tension,
+    fig_lambda_sensitivity,
+    paper,
+
+
 rule all:
     input:
         expand(f"{OUT}/figures/{{name}}.pdf", name=FIGURES),

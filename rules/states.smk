@@ -24,6 +24,10 @@ rule steady_state:
         f"{LOGS}/steady/d{{delta}}_bo{{bo}}.log",
     benchmark:
         f"{RUNTIME}/steady/d{{delta}}_bo{{bo}}.tsv"
+    # on a cluster, --group-components steady=N packs N whole chains into one job
+    # (profiles/slurm); local runs ignore groups
+    group:
+        "steady"
     threads: 1
     resources:
         mem_mb=2000,
