@@ -2,11 +2,10 @@
 
     python .ci/slurm/compare.py RESULTS_A RESULTS_B
 
-RESULTS_A and RESULTS_B are the results directories of the two runs (the folder holding
-fit/lambda.json and tables/stationary.csv).  The fit JSON must be byte-identical.  The
-stationary table must have the same columns and rows, every cell equal as text, except the
-columns whose name ends in `_seconds` (wall-clock timings, which differ between any two
-runs).  Prints what differs and exits 1 on a difference, 2 on a missing file.
+RESULTS_A and RESULTS_B are the run directories of the two runs (data/<run>/: the folder
+holding fit/lambda.json and tables/stationary.csv).  Both files must be byte-identical (the
+table holds no timings: those are in runtime/).  Prints what differs and exits 1 on a
+difference, 2 on a missing file.
 """
 import csv
 import json
@@ -43,19 +42,20 @@ def compare_fit(a, b):
 
 
 def compare_table(a, b):
-    """Differences between two stationary tables, timing columns left out."""
+    """Differences between two stationary tables, as lines (empty: byte-identical)."""
+    if a.read_bytes() == b.read_bytes():
+        return []
     head_a, rows_a = _read_table(a)
     head_b, rows_b = _read_table(b)
     if head_a != head_b:
         return [f"{TABLE}: columns differ: {head_a} != {head_b}"]
     if len(rows_a) != len(rows_b):
         return [f"{TABLE}: {len(rows_a)} rows != {len(rows_b)} rows"]
-    keep = [i for i, name in enumerate(head_a) if not name.endswith("_seconds")]
-    out = []
+    out = [f"{TABLE}: files differ"]
     for n, (ra, rb) in enumerate(zip(rows_a, rows_b), start=2):
-        for i in keep:
+        for i, name in enumerate(head_a):
             if ra[i] != rb[i]:
-                out.append(f"{TABLE} line {n}, {head_a[i]}: {ra[i]} != {rb[i]}")
+                out.append(f"{TABLE} line {n}, {name}: {ra[i]} != {rb[i]}")
     return out
 
 
@@ -72,11 +72,8 @@ def main(argv):
     if diffs:
         print("\n".join(diffs))
         return 1
-    head, rows = _read_table(a / TABLE)
-    skipped = [h for h in head if h.endswith("_seconds")]
-    print(f"same results: {FIT} byte-identical; {TABLE} {len(rows)} rows equal in "
-          f"{len(head) - len(skipped)} columns (timings {', '.join(skipped) or 'none'} "
-          "not compared)")
+    _, rows = _read_table(a / TABLE)
+    print(f"same results: {FIT} and {TABLE} ({len(rows)} states) byte-identical")
     return 0
 
 

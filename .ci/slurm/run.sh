@@ -15,8 +15,8 @@
 #
 # Settings (environment):
 #   CONFIG        configuration file (default config/ci.yaml)
-#   RESULTS       results folder of that configuration, relative to the workflow
-#                 directory: the folder holding fit/ and tables/ (default data)
+#   RESULTS       run directory of that configuration, relative to the workflow
+#                 directory (default data/<run>, <run> the config's `run` key)
 #   WORK          where the two copies go (default: a new folder under /tmp, kept)
 #   RUN_TIMEOUT   seconds allowed to each Snakemake run (default 1800)
 #   SLURM_UP=0    use a cluster that is already up instead of starting (and stopping) one
@@ -28,7 +28,7 @@ set -euo pipefail
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
 HERE="$REPO/.ci/slurm"
 CONFIG=${CONFIG:-config/ci.yaml}
-RESULTS=${RESULTS:-data}
+RESULTS=${RESULTS:-data/$(python3 -c "import sys, yaml; print(yaml.safe_load(open(sys.argv[1]))['run'])" "$REPO/$CONFIG")}
 RUN_TIMEOUT=${RUN_TIMEOUT:-1800}
 WORK=${WORK:-$(mktemp -d /tmp/tether-slurm.XXXXXX)}
 export OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1
@@ -58,10 +58,14 @@ run() {  # run <name> <snakemake arguments...>: one timed run in $WORK/<name>
   shift
   copy "$WORK/$name"
   if [ "$name" = slurm-ungrouped ]; then
-    # drop every `group:` line and the `localrules:` statement with its continuation lines
+    # drop the `localrules:` statement of the Snakefile and every `group:` directive (with
+    # its value on the next line) of the rule files
     awk 'skip && /^[ \t]/ { next } { skip = 0 }
-         /^localrules:/ { skip = 1; next }
-         !/^[ \t]*group: / { print }' "$REPO/Snakefile" > "$WORK/$name/Snakefile"
+         /^localrules:/ { skip = 1; next } { print }' "$REPO/Snakefile" > "$WORK/$name/Snakefile"
+    for smk in "$REPO"/rules/*.smk; do
+      awk 'drop { drop = 0; next } /^[ \t]*group:[ \t]*$/ { drop = 1; next } { print }' \
+        "$smk" > "$WORK/$name/rules/$(basename "$smk")"
+    done
   fi
   echo "== $name run: snakemake $* (load: $(cut -d' ' -f1-3 /proc/loadavg))"
   start=$(date +%s)
