@@ -1,7 +1,8 @@
 """End to end: the reduced Snakemake DAG (config/ci.yaml, run directory data/ci/).
 
-One uninterrupted run (a fixture with scope="session") from an empty copy of the workflow; the tests
-check its results (the lambda fit against the paper and against the committed full run),
+One uninterrupted run (a fixture with scope="session") from an empty copy of the workflow;
+the tests check its results (the lambda fit against the paper and against the committed full
+run),
 that a second run from scratch writes the same bytes, and that a run killed at a random
 point recovers with the README's commands, keeps what was finished and ends with the same
 bytes.  Slow: a few minutes each.
