@@ -231,6 +231,8 @@ def build_parser():
 
     from .cli_evolve import add_evolve_parser
     add_evolve_parser(sub)
+    from .cli_stability import add_stability_parser
+    add_stability_parser(sub)
     return parser
 
 

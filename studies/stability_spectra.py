@@ -1,0 +1,257 @@
+"""Leading eigenvalues of the linearised evolution about stationary states, at two grid
+sizes each, against the relaxation measured in the time-dependent runs.
+
+Usage: python studies/stability_spectra.py --states DIR --out data/benchmarks/stability_spectra.json
+           [--parts DIR] [--only DELTA:BO:N ...]
+
+DIR holds the ``tether steady`` states as ``d{delta}/bo{bo}.h5`` (the workflow's layout).
+Every (case, N) is computed by :func:`tether.stability.stationary_stability` in the normal
+gauge (and, where marked, also with the remeshing gauge and with the full 2N x 2N
+Jacobian) and written to ``PARTS/d{delta}_bo{bo}_N{N}_{gauge}.json`` (atomically), so an
+interrupted study resumes; ``--only`` computes just the listed parts.  The summary
+(OUT.json and OUT.md) is written when every part is present.  Two checks with exact
+answers are included: the sphere (Delta = 0, Bo = 0; the relaxation rates of its shape
+modes are known in closed form) and the translation mode of every case.
+
+One core; the cost of each spectrum is recorded (``seconds``).
+"""
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from tether import code_version  # noqa: E402
+from tether import stability as sb  # noqa: E402
+from tether.atomic import atomic_output  # noqa: E402
+
+COUNT = 8
+# (delta, bo, grid sizes, extra spectra at the first grid size); the time stepper's runs
+# at (0.97, 300) end on N = 280; at (0.97, 490) the stationary shape needs N >= 1408
+# before it is a fixed point of the grid's equations to 2.4e-4 |U| (fig1_diagnosis.json)
+CASES = [
+    (0.3, 0.0, (64, 128), True),
+    (0.93, 100.0, (256, 384), True),
+    (0.93, 200.0, (256, 384), False),
+    (0.93, 304.0, (256, 384), True),
+    (0.93, 400.0, (256, 384), False),
+    (0.97, 300.0, (280, 560), True),
+    (0.97, 490.0, (1408, 1760), False),
+]
+# relaxation measured in the time stepper's runs: e-folding time of the approach to rest
+MEASURED = {
+    (0.97, 300.0): dict(tau=10.7, source="data/benchmarks/long_time_comparison.json: "
+                        "|U / U_steady - 1| ~ exp(-t / 10.7) over t = 2-79"),
+    (0.97, 490.0): dict(tau=75.0, source="late-time drift of the long run from the "
+                        "prolate spheroid (t ~ 30)"),
+}
+
+
+def state_path(states, delta, bo):
+    return Path(states) / f"d{delta:g}" / f"bo{bo:g}.h5"
+
+
+def sphere_check(Ns=(32, 64)):
+    """The exact sphere (Delta = 0, Bo = 0, mean tension 0): shape modes P_l relax at
+    l(l+1)(l+2)(l-1) l(l+1) / ((2l+1)(2l^2+2l-1)) (kappa / eta R0^3)."""
+    from tether import evolve_spectral as es
+    l = np.arange(2, 10)
+    exact = (l + 2) * (l - 1) * (l * (l + 1)) ** 2 / ((2 * l + 1) * (2 * l * l + 2 * l - 1))
+    rows = []
+    for N in Ns:
+        t0 = time.perf_counter()
+        B = es.basis(N)
+        lin = sb.linearise(B, np.sin(B.theta), -np.cos(B.theta), 0.0, tension_gauge="mean")
+        sh = sb.shape_spectrum(lin, 12)
+        rates = sb.sphere_rates(sh["eigenvalues"], len(l))
+        rows.append(dict(N=N, rates=list(map(float, rates)),
+                         max_relative_error=float(np.max(np.abs(rates / exact - 1))),
+                         translation=_translation(sh), seconds=time.perf_counter() - t0))
+    return dict(l=list(map(int, l)), exact=list(map(float, exact)), grids=rows)
+
+
+def _translation(sh):
+    tr = sh["translation"]
+    return dict(eigenvalue=[tr["eigenvalue"].real, tr["eigenvalue"].imag],
+                overlap=tr["overlap"], residual=tr["residual"])
+
+
+def _complex_list(v):
+    v = np.asarray(v)
+    return [[float(x.real), float(x.imag)] for x in v]
+
+
+def part(states, delta, bo, N, gauge, full):
+    res = sb.stationary_stability(state_path(states, delta, bo), N, count=COUNT, full=full,
+                                  gauge=gauge)
+    sh = res["shape"]
+    out = dict(delta=delta, bo=bo, N=N, gauge=gauge, velocity=res["velocity"],
+               comoving=res["comoving"], remesh_residual=res["remesh_residual"],
+               eigenvalues=_complex_list(sh["eigenvalues"]), translation=_translation(sh),
+               constraints_removed=sh["rank"], locations=res["locations"],
+               eigenvectors=[[float(x) for x in sh["eigenvectors"][:, k].real]
+                             for k in range(min(3, sh["eigenvectors"].shape[1]))],
+               grid_r=[float(x) for x in res["grid_r"]],
+               grid_z=[float(x) for x in res["grid_z"]],
+               seconds=res["seconds"], version=code_version())
+    if full:
+        out["full"] = dict(eigenvalues=_complex_list(res["full"]["eigenvalues"]),
+                           normal_share=list(map(float, res["full"]["normal_share"])),
+                           tangential_defect=res["full"]["tangential_defect"])
+        out["frozen"] = dict(eigenvalues=_complex_list(res["frozen"]["eigenvalues"]),
+                             normal_share=list(map(float, res["frozen"]["normal_share"])),
+                             normal_problem=_complex_list(res["frozen"]["normal_problem"]))
+    return out
+
+
+def jobs():
+    for delta, bo, Ns, extra in CASES:
+        for i, N in enumerate(Ns):
+            yield delta, bo, N, "normal", bool(extra and i == 0)
+        if extra:
+            yield delta, bo, Ns[0], "remeshed", False
+
+
+def part_name(delta, bo, N, gauge):
+    return f"d{delta:g}_bo{bo:g}_N{N}_{gauge}.json"
+
+
+def summary_rows(parts):
+    rows = []
+    for delta, bo, Ns, _ in CASES:
+        for N in Ns:
+            p = parts[(delta, bo, N, "normal")]
+            lam = np.array([complex(*x) for x in p["eigenvalues"]])
+            stable_part = lam[lam.real < 0]
+            slow = stable_part[0] if len(stable_part) else complex("nan")
+            row = dict(delta=delta, bo=bo, N=N, comoving=p["comoving"],
+                       leading=[float(lam[0].real), float(lam[0].imag)],
+                       unstable=int(np.sum(lam.real > 0)),
+                       slowest_decaying=[float(slow.real), float(slow.imag)],
+                       translation_eigenvalue=p["translation"]["eigenvalue"],
+                       translation_overlap=p["translation"]["overlap"],
+                       leading_at=p["locations"][0], seconds=p["seconds"]["total"])
+            m = MEASURED.get((delta, bo))
+            if m:
+                row["measured_rate"] = 1.0 / m["tau"]
+                row["predicted_tau"] = -1.0 / slow.real
+            rows.append(row)
+    return rows
+
+
+def write_markdown(path, out):
+    lines = ["Leading eigenvalues of the linearised evolution about stationary states "
+             "(`tether.stability`, normal gauge, translation, area and volume modes "
+             "removed; time unit eta R0^3 / kappa).", "",
+             "| Delta | Bo | N | co-moving | lambda_1 | lambda_2 | lambda_3 | lambda_1 at (r, z) "
+             "| translation eigenvalue (overlap) | seconds |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for delta, bo, Ns, _ in CASES:
+        for N in Ns:
+            p = out["parts"][part_name(delta, bo, N, "normal")]
+            lam = [complex(*x) for x in p["eigenvalues"]]
+            loc = p["locations"][0]
+            tr = p["translation"]
+            lines.append(
+                f"| {delta:g} | {bo:g} | {N} | {p['comoving']:.1e} | " + " | ".join(
+                    f"{x.real:.4g}" + (f"{x.imag:+.2g}i" if abs(x.imag) > 1e-9 else "")
+                    for x in lam[:3])
+                + f" | ({loc['r']:.3f}, {loc['z']:.2f}) | {tr['eigenvalue'][0]:.1e} "
+                f"({tr['overlap']:.4f}) | {p['seconds']['total']:.0f} |")
+    lines += ["", "Gauge check (the same shape put on the grid by the time stepper's "
+              "re-equidistribution):", "",
+              "| Delta | Bo | N | lambda_1 (normal) | lambda_1 (remeshed) | lambda_2 (normal) "
+              "| lambda_2 (remeshed) |", "|---|---|---|---|---|---|---|"]
+    for delta, bo, Ns, extra in CASES:
+        if not extra:
+            continue
+        a = out["parts"][part_name(delta, bo, Ns[0], "normal")]["eigenvalues"]
+        b = out["parts"][part_name(delta, bo, Ns[0], "remeshed")]["eigenvalues"]
+        lines.append(f"| {delta:g} | {bo:g} | {Ns[0]} | {a[0][0]:.5g} | {b[0][0]:.5g} | "
+                     f"{a[1][0]:.5g} | {b[1][0]:.5g} |")
+    lines += ["", "Whole 2N x 2N Jacobian (exact, J) and the time stepper's frozen-kernel "
+              "Jacobian (W): largest eigenvalues and the normal share of their eigenvectors; "
+              "N^T W N is W's normal-displacement problem.", "",
+              "| Delta | Bo | N | J: lambda (normal share) | W: lambda (normal share) "
+              "| N^T W N | max abs(J T) / max abs(J N) |", "|---|---|---|---|---|---|---|"]
+    for delta, bo, Ns, extra in CASES:
+        if not extra:
+            continue
+        p = out["parts"][part_name(delta, bo, Ns[0], "normal")]
+        f, w = p["full"], p["frozen"]
+        lines.append(
+            f"| {delta:g} | {bo:g} | {Ns[0]} | " + ", ".join(
+                f"{x[0]:.3g} ({s:.2f})" for x, s in zip(f["eigenvalues"][:3],
+                                                      f["normal_share"][:3]))
+            + " | " + ", ".join(f"{x[0]:.3g} ({s:.2f})" for x, s in
+                                zip(w["eigenvalues"][:2], w["normal_share"][:2]))
+            + " | " + ", ".join(f"{x[0]:.3g}" for x in w["normal_problem"][:3])
+            + f" | {f['tangential_defect']:.2f} |")
+    lines += ["", "Slowest decaying eigenvalue against the relaxation measured in the runs:", "",
+              "| Delta | Bo | N | slowest decaying lambda | predicted tau = -1/lambda "
+              "| measured tau |", "|---|---|---|---|---|---|"]
+    for row in out["rows"]:
+        if "measured_rate" in row:
+            lines.append(f"| {row['delta']:g} | {row['bo']:g} | {row['N']} | "
+                         f"{row['slowest_decaying'][0]:.4g} | {row['predicted_tau']:.3g} | "
+                         f"{1.0 / row['measured_rate']:.3g} |")
+    s = out["sphere"]
+    lines += ["", "Sphere (Delta = 0, Bo = 0): shape-mode rates against the closed form, max "
+              "relative error " + ", ".join(f"{g['max_relative_error']:.1e} (N = {g['N']})"
+                                            for g in s["grids"]) + ".", ""]
+    with atomic_output(path) as tmp, open(tmp, "w") as f:
+        f.write("\n".join(lines))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--states", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--parts", default=None, help="directory of the per-spectrum results "
+                   "(default: OUT without .json + '_parts')")
+    p.add_argument("--only", nargs="*", default=None, help="DELTA:BO:N:GAUGE parts to compute")
+    a = p.parse_args(argv)
+    out_path = Path(a.out)
+    parts_dir = Path(a.parts) if a.parts else out_path.with_name(out_path.stem + "_parts")
+    parts_dir.mkdir(parents=True, exist_ok=True)
+    todo = list(jobs())
+    if a.only is not None:
+        want = {tuple(x.split(":")) for x in a.only}
+        todo = [j for j in todo if (f"{j[0]:g}", f"{j[1]:g}", str(j[2]), j[3]) in want]
+    for delta, bo, N, gauge, full in todo:
+        name = parts_dir / part_name(delta, bo, N, gauge)
+        if name.exists():
+            continue
+        t0 = time.perf_counter()
+        res = part(a.states, delta, bo, N, gauge, full)
+        with atomic_output(name) as tmp, open(tmp, "w") as f:
+            json.dump(res, f)
+        lam = res["eigenvalues"]
+        print(f"[stability] ({delta:g}, {bo:g}) N = {N} {gauge}: " + ", ".join(
+            f"{x[0]:.5g}{x[1]:+.2g}i" for x in lam[:4]) + f"  co-moving {res['comoving']:.1e}"
+            f"  {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+    if a.only is not None:
+        return 0
+    parts = {}
+    for delta, bo, N, gauge, _ in jobs():
+        with open(parts_dir / part_name(delta, bo, N, gauge)) as f:
+            parts[(delta, bo, N, gauge)] = json.load(f)
+    out = dict(version=code_version(), count=COUNT, cases=[list(c[:3]) for c in CASES],
+               measured={f"{k[0]:g}:{k[1]:g}": v for k, v in MEASURED.items()},
+               sphere=sphere_check(), rows=summary_rows(parts),
+               parts={part_name(*k): v for k, v in parts.items()})
+    with atomic_output(out_path) as tmp, open(tmp, "w") as f:
+        json.dump(out, f, indent=1)
+    write_markdown(out_path.with_suffix(".md"), out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
