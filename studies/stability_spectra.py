@@ -31,11 +31,13 @@ import numpy as np  # noqa: E402
 from tether import code_version  # noqa: E402
 from tether import stability as sb  # noqa: E402
 from tether.atomic import atomic_output  # noqa: E402
+from tether.io import read_state  # noqa: E402
 
 COUNT = 8
 # (delta, bo, grid sizes, extra spectra at the first grid size); the time stepper's runs
 # at (0.97, 300) end on N = 280; at (0.97, 490) the stationary shape needs N >= 1408
-# before it is a fixed point of the grid's equations to 2.4e-4 |U| (fig1_diagnosis.json)
+# before it is a fixed point of the grid's equations to 2.4e-4 |U| (7.4e-3 at N = 1024,
+# 1.9e-5 at 1760; fig1_diagnosis.json)
 CASES = [
     (0.3, 0.0, (64, 128), True),
     (0.93, 100.0, (256, 384), True),
@@ -43,7 +45,7 @@ CASES = [
     (0.93, 304.0, (256, 384), True),
     (0.93, 400.0, (256, 384), False),
     (0.97, 300.0, (280, 560), True),
-    (0.97, 490.0, (1408, 1760), False),
+    (0.97, 490.0, (1408, 1024), False),
 ]
 # relaxation measured in the time stepper's runs: e-folding time of the approach to rest
 MEASURED = {
@@ -54,8 +56,26 @@ MEASURED = {
 }
 
 
-def state_path(states, delta, bo):
+NEAR_SPHERE = (0.3, 0.0)     # not in the workflow's chains: solved here (about 2 s)
+
+
+def state_path(states, delta, bo, parts_dir=None):
+    if (delta, bo) == NEAR_SPHERE and parts_dir is not None:
+        return Path(parts_dir) / f"d{delta:g}_bo{bo:g}.h5"
     return Path(states) / f"d{delta:g}" / f"bo{bo:g}.h5"
+
+
+def near_sphere_state(parts_dir):
+    """The Bo = 0 Helfrich state at Delta = 0.3 (written once into the parts directory)."""
+    from tether import io
+    from tether.measure import measure, profile_from_state
+    from tether.steady import SteadySettings, solve_state
+    path = state_path(None, *NEAR_SPHERE, parts_dir)
+    if not path.exists():
+        settings = SteadySettings()
+        state = solve_state(*NEAR_SPHERE, settings=settings)
+        io.write_state(path, state, measure(profile_from_state(state)), settings)
+    return path
 
 
 def sphere_check(Ns=(32, 64)):
@@ -88,14 +108,17 @@ def _complex_list(v):
     return [[float(x.real), float(x.imag)] for x in v]
 
 
-def part(states, delta, bo, N, gauge, full):
-    res = sb.stationary_stability(state_path(states, delta, bo), N, count=COUNT, full=full,
-                                  gauge=gauge)
+def part(states, delta, bo, N, gauge, full, parts_dir):
+    res = sb.stationary_stability(state_path(states, delta, bo, parts_dir), N, count=COUNT,
+                                  full=full, gauge=gauge)
     sh = res["shape"]
     out = dict(delta=delta, bo=bo, N=N, gauge=gauge, velocity=res["velocity"],
                comoving=res["comoving"], remesh_residual=res["remesh_residual"],
                eigenvalues=_complex_list(sh["eigenvalues"]), translation=_translation(sh),
                constraints_removed=sh["rank"], locations=res["locations"],
+               neutral=_complex_list(sh.get("neutral", [])),
+               neutral_content=sh.get("neutral_content", []),
+               physical_content=sh.get("physical_content"),
                eigenvectors=[[float(x) for x in sh["eigenvectors"][:, k].real]
                              for k in range(min(3, sh["eigenvectors"].shape[1]))],
                grid_r=[float(x) for x in res["grid_r"]],
@@ -109,6 +132,62 @@ def part(states, delta, bo, N, gauge, full):
                              normal_share=list(map(float, res["frozen"]["normal_share"])),
                              normal_problem=_complex_list(res["frozen"]["normal_problem"]))
     return out
+
+
+CONFIRM = dict(delta=0.93, bo=304.0, N=256, amplitude=1e-5, t_end=0.06, dt_max=3e-4, tol=1e-9)
+# the same start with the default step control (tol 1e-6, no step cap), as in the long runs
+CONFIRM_DEFAULT = dict(CONFIRM, t_end=0.3, dt_max=1.0, tol=1e-6)
+
+
+def pole_gap(r, z):
+    """Axial distance between the rear and the front pole of the grid's meridian."""
+    from tether import evolve_spectral as es
+    B = es.basis(len(r))
+    return float((B.eval_cos(np.pi) @ z)[0] - (B.eval_cos(0.0) @ z)[0])
+
+
+def confirm_with_time_stepper(states, delta, bo, N, amplitude, t_end, dt_max, tol):
+    """The time stepper itself (remeshing and filter on, fixed N, small steps), started from the
+    stationary state plus ``amplitude`` times the leading shape mode (remeshing gauge):
+    the pole-to-pole distance against time, and the growth rate of a fit
+    c + a exp(lambda t)."""
+    from scipy.optimize import curve_fit
+    from tether import evolve as ev
+    t0 = time.perf_counter()
+    path = state_path(states, delta, bo)
+    st = read_state(path)
+    B, r, z, _ = sb.state_on_grid(path, st.delta, N)
+    lin = sb.linearise(B, r, z, st.bond, gauge="remeshed")
+    sh = sb.shape_spectrum(lin, 2)
+    zeta = sh["eigenvectors"][:, 0].real
+    zeta = zeta / zeta[np.argmax(np.abs(zeta))]
+    t = lin.terms
+    dX = sb.remesh_derivative(B, lin.X, sb.normal_matrix(t["n_r"], t["n_z"]) @ zeta[:, None])[:, 0]
+    settings = ev.EvolveSettings(N=N, adapt_N=False, tol=tol, dt_max=dt_max)
+    state = ev.EvolveState(r=r + amplitude * dX[:N], z=z + amplitude * dX[N:], dt=1e-5)
+    evo = ev.Evolver(st.delta, st.bond, state, settings)
+    g0 = pole_gap(r, z)
+    times, gaps = [0.0], [pole_gap(state.r, state.z) - g0]
+    while state.t < t_end:
+        evo.step()
+        times.append(state.t)
+        gaps.append(pole_gap(state.r, state.z) - g0)
+    times, gaps = np.array(times), np.array(gaps)
+    def model(x, c, a, lam):
+        return c + a * np.exp(lam * x)
+    best, p = np.inf, (np.nan,) * 3
+    for guess in (10.0, -10.0):
+        try:
+            q, _ = curve_fit(model, times, gaps, p0=(0.0, gaps[0], guess), maxfev=20000)
+        except RuntimeError:
+            continue
+        res = float(np.sum((model(times, *q) - gaps) ** 2))
+        if res < best:
+            best, p = res, q
+    return dict(delta=delta, bo=bo, N=N, amplitude=amplitude, dt_max=dt_max, tol=tol,
+                predicted=float(sh["eigenvalues"][0].real), fitted_rate=float(p[2]),
+                times=times.tolist(), gap_change=gaps.tolist(), steps=int(state.steps),
+                seconds=time.perf_counter() - t0)
 
 
 def jobs():
@@ -127,6 +206,8 @@ def summary_rows(parts):
     rows = []
     for delta, bo, Ns, _ in CASES:
         for N in Ns:
+            if (delta, bo, N, "normal") not in parts:
+                continue
             p = parts[(delta, bo, N, "normal")]
             lam = np.array([complex(*x) for x in p["eigenvalues"]])
             stable_part = lam[lam.real < 0]
@@ -151,26 +232,30 @@ def write_markdown(path, out):
              "(`tether.stability`, normal gauge, translation, area and volume modes "
              "removed; time unit eta R0^3 / kappa).", "",
              "| Delta | Bo | N | co-moving | lambda_1 | lambda_2 | lambda_3 | lambda_1 at (r, z) "
-             "| translation eigenvalue (overlap) | seconds |",
+             "| neutral modes of Pi L: max abs(lambda) | seconds |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for delta, bo, Ns, _ in CASES:
         for N in Ns:
+            if part_name(delta, bo, N, "normal") not in out["parts"]:
+                lines.append(f"| {delta:g} | {bo:g} | {N} | not computed | | | | | | |")
+                continue
             p = out["parts"][part_name(delta, bo, N, "normal")]
             lam = [complex(*x) for x in p["eigenvalues"]]
             loc = p["locations"][0]
-            tr = p["translation"]
+            neutral = (f"{max(abs(complex(*x)) for x in p['neutral']):.1e}" if p.get("neutral")
+                       else "-")
             lines.append(
                 f"| {delta:g} | {bo:g} | {N} | {p['comoving']:.1e} | " + " | ".join(
                     f"{x.real:.4g}" + (f"{x.imag:+.2g}i" if abs(x.imag) > 1e-9 else "")
                     for x in lam[:3])
-                + f" | ({loc['r']:.3f}, {loc['z']:.2f}) | {tr['eigenvalue'][0]:.1e} "
-                f"({tr['overlap']:.4f}) | {p['seconds']['total']:.0f} |")
+                + f" | ({loc['r']:.3f}, {loc['z']:.2f}) | {neutral} | "
+                f"{p['seconds']['total']:.0f} |")
     lines += ["", "Gauge check (the same shape put on the grid by the time stepper's "
               "re-equidistribution):", "",
               "| Delta | Bo | N | lambda_1 (normal) | lambda_1 (remeshed) | lambda_2 (normal) "
               "| lambda_2 (remeshed) |", "|---|---|---|---|---|---|---|"]
     for delta, bo, Ns, extra in CASES:
-        if not extra:
+        if not extra or part_name(delta, bo, Ns[0], "remeshed") not in out["parts"]:
             continue
         a = out["parts"][part_name(delta, bo, Ns[0], "normal")]["eigenvalues"]
         b = out["parts"][part_name(delta, bo, Ns[0], "remeshed")]["eigenvalues"]
@@ -182,7 +267,7 @@ def write_markdown(path, out):
               "| Delta | Bo | N | J: lambda (normal share) | W: lambda (normal share) "
               "| N^T W N | max abs(J T) / max abs(J N) |", "|---|---|---|---|---|---|---|"]
     for delta, bo, Ns, extra in CASES:
-        if not extra:
+        if not extra or part_name(delta, bo, Ns[0], "normal") not in out["parts"]:
             continue
         p = out["parts"][part_name(delta, bo, Ns[0], "normal")]
         f, w = p["full"], p["frozen"]
@@ -202,6 +287,19 @@ def write_markdown(path, out):
             lines.append(f"| {row['delta']:g} | {row['bo']:g} | {row['N']} | "
                          f"{row['slowest_decaying'][0]:.4g} | {row['predicted_tau']:.3g} | "
                          f"{1.0 / row['measured_rate']:.3g} |")
+    c, d = out["confirm"]["confirm"], out["confirm"]["confirm_default"]
+    lines += ["", f"The time stepper itself (remeshing on, N = {c['N']}) from the stationary "
+              f"state at ({c['delta']:g}, {c['bo']:g}) plus {c['amplitude']:g} times the leading "
+              f"mode (predicted lambda = {c['predicted']:.4g}); fit of the pole-to-pole distance "
+              "to c + a exp(lambda t):", "",
+              "| steps | tol | t_end | steps taken | largest step | fitted lambda |",
+              "|---|---|---|---|---|---|"]
+    for row, what in ((c, f"<= {c['dt_max']:g}"), (d, "error control only")):
+        h = np.diff(row["times"])
+        lines.append(f"| {what} | {row['tol']:g} | {row['times'][-1]:.3g} | {row['steps']} | "
+                     f"{h.max():.2e} | {row['fitted_rate']:.3g} |")
+    if out["missing"]:
+        lines += ["", "Not computed: " + ", ".join(out["missing"]) + "."]
     s = out["sphere"]
     lines += ["", "Sphere (Delta = 0, Bo = 0): shape-mode rates against the closed form, max "
               "relative error " + ", ".join(f"{g['max_relative_error']:.1e} (N = {g['N']})"
@@ -230,22 +328,42 @@ def main(argv=None):
         if name.exists():
             continue
         t0 = time.perf_counter()
-        res = part(a.states, delta, bo, N, gauge, full)
+        if (delta, bo) == NEAR_SPHERE:
+            near_sphere_state(parts_dir)
+        res = part(a.states, delta, bo, N, gauge, full, parts_dir)
         with atomic_output(name) as tmp, open(tmp, "w") as f:
             json.dump(res, f)
         lam = res["eigenvalues"]
         print(f"[stability] ({delta:g}, {bo:g}) N = {N} {gauge}: " + ", ".join(
             f"{x[0]:.5g}{x[1]:+.2g}i" for x in lam[:4]) + f"  co-moving {res['comoving']:.1e}"
             f"  {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+    confirm = {}
+    for key, kw in (("confirm", CONFIRM), ("confirm_default", CONFIRM_DEFAULT)):
+        path = parts_dir / f"{key}.json"
+        if (a.only is None or key in a.only) and not path.exists():
+            res = confirm_with_time_stepper(a.states, **kw)
+            with atomic_output(path) as tmp, open(tmp, "w") as f:
+                json.dump(res, f)
+            print(f"[stability] {key}: time stepper from the perturbed state, fitted rate "
+                  f"{res['fitted_rate']:.4g} (predicted {res['predicted']:.4g}), "
+                  f"{res['steps']} steps, {res['seconds']:.0f} s", file=sys.stderr, flush=True)
+        if a.only is None:
+            with open(path) as f:
+                confirm[key] = json.load(f)
     if a.only is not None:
         return 0
-    parts = {}
+    parts, missing = {}, []
     for delta, bo, N, gauge, _ in jobs():
-        with open(parts_dir / part_name(delta, bo, N, gauge)) as f:
+        name = parts_dir / part_name(delta, bo, N, gauge)
+        if not name.exists():
+            missing.append(name.name)
+            continue
+        with open(name) as f:
             parts[(delta, bo, N, gauge)] = json.load(f)
     out = dict(version=code_version(), count=COUNT, cases=[list(c[:3]) for c in CASES],
                measured={f"{k[0]:g}:{k[1]:g}": v for k, v in MEASURED.items()},
-               sphere=sphere_check(), rows=summary_rows(parts),
+               sphere=sphere_check(), rows=summary_rows(parts), confirm=confirm,
+               missing=missing,
                parts={part_name(*k): v for k, v in parts.items()})
     with atomic_output(out_path) as tmp, open(tmp, "w") as f:
         json.dump(out, f, indent=1)

@@ -281,9 +281,16 @@ def shape_spectrum(lin, count=8):
     """Leading eigenvalues of the shape dynamics with the neutral modes removed.
 
     Returns dict(eigenvalues (count,), eigenvectors (N, count) normal displacements,
-    rank (number of constraints removed), translation=dict(eigenvalue, overlap,
-    residual)) -- ``translation`` from the raw L: the eigenvalue whose eigenvector is
-    closest to n_z, |cos| of that angle, and max |L n_z| / max |L|."""
+    rank (number of constraints removed), neutral, translation):
+
+    * ``eigenvalues``: of Q^T Pi L Q (module docstring), largest real part first;
+    * ``neutral``: the ``rank`` eigenvalues of Pi L (re-centred, not restricted) whose
+      eigenvectors have the largest share in the constraint directions -- the
+      translation and the neighbouring stationary states of other area and volume; they
+      should vanish -- with those shares (``neutral_content``) and the largest share
+      among the other eigenvectors (``physical_content``, should be small);
+    * ``translation``: on the raw L, the eigenvalue whose eigenvector is closest to n_z
+      (|cos| of the angle: ``overlap``) and max |L n_z| / max |L| (``residual``)."""
     B, terms = lin.B, lin.terms
     L = lin.L
     n_z = terms["n_z"]
@@ -291,10 +298,16 @@ def shape_spectrum(lin, count=8):
     c = C[2]
     Pi = np.eye(B.N) - np.outer(n_z, c) / (c @ n_z)
     Q, rank = null_space_basis(C)
-    R = Q.T @ (Pi @ L) @ Q
-    lam, y = np.linalg.eig(R)
+    PL = Pi @ L
+    lam, y = np.linalg.eig(Q.T @ PL @ Q)
     lam, y = _sorted(lam, y, count)
     vec = Q @ y
+    # the neutral modes of Pi L
+    lam_p, v_p = np.linalg.eig(PL)
+    Cn = C / np.linalg.norm(C, axis=1)[:, None]
+    content = np.linalg.norm(Cn @ v_p, axis=0) / np.linalg.norm(v_p, axis=0)
+    order = np.argsort(-content)
+    neutral = order[:rank]
     # translation check on the raw operator
     lam_raw, v_raw = np.linalg.eig(L)
     nz = n_z / np.linalg.norm(n_z)
@@ -304,7 +317,10 @@ def shape_spectrum(lin, count=8):
     translation = dict(eigenvalue=complex(lam_raw[k]), overlap=float(overlap[k]),
                        residual=float(np.max(np.abs(L @ n_z)) / np.max(np.abs(L))),
                        near_zero=[complex(x) for x in lam_raw[near]])
-    return dict(eigenvalues=lam, eigenvectors=vec, rank=rank, translation=translation)
+    return dict(eigenvalues=lam, eigenvectors=vec, rank=rank, translation=translation,
+                neutral=[complex(x) for x in lam_p[neutral]],
+                neutral_content=[float(x) for x in content[neutral]],
+                physical_content=float(content[order[rank]]))
 
 
 def full_spectrum(lin, count=8):
