@@ -50,8 +50,11 @@ def test_sphere_shape_modes_have_the_exact_rates():
 def test_translation_mode_is_neutral_and_is_the_shift():
     B = es.basis(32)
     lin = sb.linearise(B, np.sin(B.theta), -np.cos(B.theta), 0.0, tension_gauge="mean")
-    tr = sb.shape_spectrum(lin, 4)["translation"]
+    sh = sb.shape_spectrum(lin, 4)
+    tr = sh["translation"]
     assert abs(tr["eigenvalue"]) < 1e-4 and tr["overlap"] > 1 - 1e-8
+    # re-centred: the neutral modes (translation; volume = area on a sphere) are at 0
+    assert len(sh["neutral"]) == 2 and max(abs(x) for x in sh["neutral"]) < 1e-10
 
 
 def test_exact_jacobian_matches_differences_of_the_velocity():
@@ -128,6 +131,11 @@ def test_pear_is_stable_with_converged_leading_eigenvalues(pear):
     # (translation, volume, area) that the difference error of K splits by ~1e-2 here
     tr = b["shape"]["translation"]
     assert abs(tr["eigenvalue"]) < 2e-2 and tr["overlap"] > 0.999
+    # re-centred (Pi L), the three neutral modes are at 0 (measured: 2e-12, 4e-9, 4e-6),
+    # their eigenvectors lie in the constraint directions, the physical ones do not
+    sh = b["shape"]
+    assert len(sh["neutral"]) == 3 and max(abs(x) for x in sh["neutral"]) < 1e-4
+    assert min(sh["neutral_content"]) > 0.1 and sh["physical_content"] < 1e-2
     # the remeshing gauge gives the same shape spectrum
     c = sb.stationary_stability(pear, 64, count=4, gauge="remeshed")
     assert abs(c["shape"]["eigenvalues"][0] - la[0]) < 1e-3 * abs(la[0])
