@@ -148,7 +148,7 @@ def test_cli_writes_the_spectrum_into_the_state(pear, tmp_path):
         before = {k: f.attrs[k] for k in f.attrs}
         groups = set(f)
     assert main(["stability", "--state", str(path), "--grid", "48", "64", "--count", "3",
-                 "--quiet"]) == 0
+                 "--gauge", "remeshed", "--quiet"]) == 0
     with h5py.File(path, "r") as f:
         assert {k: f.attrs[k] for k in f.attrs}.keys() == before.keys()
         assert set(f) == groups | {"stability"}
@@ -158,7 +158,7 @@ def test_cli_writes_the_spectrum_into_the_state(pear, tmp_path):
             assert lam.shape == (3, 2) and np.all(np.diff(lam[:, 0]) <= 0)
             assert g["eigenvectors_re"].shape == (N, 3)
             assert g.attrs["stable"] and g.attrs["relaxation_time"] == -1.0 / lam[0, 0]
-            assert g.attrs["translation_overlap"] > 0.99
+            assert g.attrs["translation_overlap"] > 0.99 and g.attrs["gauge"] == "remeshed"
     assert not list(tmp_path.glob("*.tmp-*"))
 
 
@@ -170,7 +170,8 @@ def test_cli_bad_input_names_the_parameter(pear, tmp_path):
              (["--state", str(evolve_like)], "--state"),
              (["--state", str(pear), "--grid", "30"], "--grid"),
              (["--state", str(pear), "--grid", "100"], "--grid"),
-             (["--state", str(pear), "--count", "0"], "--count"))
+             (["--state", str(pear), "--count", "0"], "--count"),
+             (["--state", str(pear), "--gauge", "tangential"], "--gauge"))
     for args, word in cases:
         size = pear.stat().st_size
         proc = subprocess.run([sys.executable, "-m", "tether.cli", "stability", *args],

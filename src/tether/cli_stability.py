@@ -1,7 +1,7 @@
 """``tether stability``: the leading eigenvalues of the linearised evolution about a
 stationary state, written into the state file.
 
-    tether stability --state FILE.h5 [--grid N [N ...]] [--count K] [--full]
+    tether stability --state FILE.h5 [--grid N [N ...]] [--count K] [--gauge G] [--full]
 
 FILE.h5 is a ``tether steady`` state.  For every grid size N the state is put on the time
 stepper's Fourier grid (as ``tether evolve --initial FILE.h5 --grid N`` starts from it) and
@@ -17,7 +17,7 @@ Layout of ``/stability/N<N>``: datasets ``eigenvalues`` (K, 2: real, imaginary p
 real part first), ``eigenvectors_re``/``eigenvectors_im`` (N, K: normal displacement at the
 grid nodes), ``grid_r``, ``grid_z``; with ``--full`` also ``full_eigenvalues`` (K, 2),
 ``full_normal_share`` (K), ``frozen_eigenvalues`` (K, 2), ``frozen_normal_problem`` (K, 2).
-Attributes: ``N``, ``velocity`` (U on this grid), ``comoving`` (max |u - U e_z| / |U|: how
+Attributes: ``N``, ``gauge``, ``velocity`` (U on this grid), ``comoving`` (max |u - U e_z| / |U|: how
 far the state is from a fixed point of this grid's equations), ``leading`` (largest real
 part), ``stable`` (leading < 0), ``relaxation_time`` (-1/leading if stable, else NaN),
 ``translation_eigenvalue`` (re, im), ``translation_overlap``, ``constraints_removed``,
@@ -58,6 +58,10 @@ def add_stability_parser(subparsers):
                    "or more show the convergence")
     p.add_argument("--count", type=_int_at_least("--count", 1), default=8,
                    help="eigenvalues kept per spectrum (default 8)")
+    p.add_argument("--gauge", choices=("normal", "remeshed"), default="normal",
+                   help="how a shape perturbation sits on the grid: nodes on the fixed "
+                   "normals (default) or re-equidistributed as the time stepper does "
+                   "(2N more remeshings per grid)")
     p.add_argument("--full", action="store_true",
                    help="also the whole Jacobian's spectrum with normal shares (2N "
                    "single-layer assemblies per grid instead of N)")
@@ -109,7 +113,8 @@ def write_stability(path, results, version):
                 lead = float(lam.real[0])
                 tr = sh["translation"]
                 g.attrs.update(dict(
-                    N=res["N"], velocity=res["velocity"], comoving=res["comoving"],
+                    N=res["N"], gauge=res["gauge"], velocity=res["velocity"],
+                    comoving=res["comoving"],
                     leading=lead, stable=bool(lead < 0),
                     relaxation_time=-1.0 / lead if lead < 0 else float("nan"),
                     translation_eigenvalue=np.array([tr["eigenvalue"].real,
@@ -137,7 +142,8 @@ def cmd_stability(args):
     results = []
     for N in args.grid:
         t0 = time.perf_counter()
-        res = stationary_stability(args.state, N, count=args.count, full=args.full)
+        res = stationary_stability(args.state, N, count=args.count, full=args.full,
+                                   gauge=args.gauge)
         results.append(res)
         if not args.quiet:
             lam = res["shape"]["eigenvalues"]

@@ -395,7 +395,7 @@ def check_grid(N, q=8):
                              f"multiple of {q}")
 
 
-def stationary_stability(path, N, count=8, full=False, gauge="remeshed"):
+def stationary_stability(path, N, count=8, full=False, gauge="normal"):
     """Everything for one state file and grid size: dict with the shape spectrum (and
     the full/frozen spectra with ``full``), the state's residual on this grid, costs."""
     import time
