@@ -3,7 +3,7 @@ both grid sizes (and the remeshing gauge where computed), with the leading mode'
 displacement drawn on the shape, from the stability study's JSON.
 
 Usage: python figures/stability_spectra.py data/benchmarks/stability_spectra.json OUT.pdf OUT.png
-The real axis is linear within |Re| <= 1 and logarithmic beyond (symlog): the slow modes
+Both axes are linear within 1 and logarithmic beyond (symlog): the slow modes
 (|lambda| ~ 0.1) and the fast ones (~100) on one axis.  Dashed: -1/tau of the relaxation
 measured in the time-dependent runs.
 """
@@ -45,7 +45,8 @@ def main(path, pdf, png):
         ax.axvline(0.0, color="0.6", lw=0.6)
         ax.set_xscale("symlog", linthresh=1.0)
         ax.set_xlim(-300, 100)
-        ax.set_ylim(-1, 1)
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_ylim(-300, 300)
         ax.set_ylabel("Im $\\lambda$")
         ax.text(0.01, 0.9, f"$\\Delta$ = {delta:g}, Bo = {bo:g}", transform=ax.transAxes,
                 fontsize=8, va="top")

@@ -3,9 +3,10 @@
 #
 #   snakemake --cores 2 stability_spectra
 #
-# The spectra at (0.97, 490) need grids of 1408 and 1760 nodes (about an hour on one
-# core); each spectrum is kept under data/benchmarks/stability_spectra_parts/ as soon as
-# it is done, so an interrupted run resumes there.
+# The spectrum at (0.97, 490) on N = 1408 takes ~25 minutes of one free core (1408
+# single-layer assemblies), the whole study about an hour; each spectrum is kept under
+# data/benchmarks/stability_spectra_parts/ as soon as it is done, so an interrupted run
+# resumes there (the parts are not rule outputs: a forced rerun keeps them).
 
 # the stationary states the study analyses (one place: their directory may move)
 STABILITY_STATES_DIR = "data/states"

@@ -43,7 +43,7 @@ CASES = [
     (0.93, 100.0, (256, 384), True),
     (0.93, 200.0, (256, 384), False),
     (0.93, 304.0, (256, 384), True),
-    (0.93, 400.0, (256, 384), False),
+    (0.93, 400.0, (512, 768), False),
     (0.97, 300.0, (280, 560), True),
     (0.97, 490.0, (1408, 1024), False),
 ]
@@ -51,8 +51,6 @@ CASES = [
 MEASURED = {
     (0.97, 300.0): dict(tau=10.7, source="data/benchmarks/long_time_comparison.json: "
                         "|U / U_steady - 1| ~ exp(-t / 10.7) over t = 2-79"),
-    (0.97, 490.0): dict(tau=75.0, source="late-time drift of the long run from the "
-                        "prolate spheroid (t ~ 30)"),
 }
 
 
@@ -137,6 +135,41 @@ def part(states, delta, bo, N, gauge, full, parts_dir):
 CONFIRM = dict(delta=0.93, bo=304.0, N=256, amplitude=1e-5, t_end=0.06, dt_max=3e-4, tol=1e-9)
 # the same start with the default step control (tol 1e-6, no step cap), as in the long runs
 CONFIRM_DEFAULT = dict(CONFIRM, t_end=0.3, dt_max=1.0, tol=1e-6)
+# small steps without the spectral filter
+CONFIRM_UNFILTERED = dict(CONFIRM, t_end=0.1, filter_order=0)
+FILTER_CHECK = dict(delta=0.93, bo=304.0, N=256, steps=(3e-4, 1e-3, 1e-2), order=36)
+
+
+def filter_check(states, delta, bo, N, steps, order):
+    """Leading rates log(mu)/h of the time stepper's linearised step at the state: mu the
+    eigenvalues of G = [F] D_R C(h J), C(hJ) = (I - hJ/2)^-1 (I + hJ/2) the exact flow
+    over one step to O(h^3), D_R the remeshing's derivative, F the spectral filter
+    exp(-36 (k/N)^order) on r and z (linear) -- with and without F."""
+    from tether import evolve_spectral as es
+    t0 = time.perf_counter()
+    path = state_path(states, delta, bo)
+    st = read_state(path)
+    B, r, z, _ = sb.state_on_grid(path, st.delta, N)
+    lin = sb.linearise(B, r, z, st.bond, full=True)
+    X = lin.X
+    DR = sb.remesh_derivative(B, X, np.eye(2 * N))
+
+    def filt(v):
+        a, b = es.spectral_filter(B, v[:N], v[N:], order=order)
+        return np.concatenate([a, b])
+    F = np.column_stack([filt(e) for e in np.eye(2 * N)])
+    eye = np.eye(2 * N)
+    rows = []
+    for h in steps:
+        C = np.linalg.solve(eye - 0.5 * h * lin.J, eye + 0.5 * h * lin.J)
+        for name, G in (("remeshing", DR @ C), ("remeshing and filter", F @ DR @ C)):
+            mu = np.linalg.eigvals(G)
+            mu = mu[np.abs(mu) > 1e-8]
+            lam = np.log(mu.astype(complex)) / h
+            lam = lam[np.argsort(-lam.real)[:4]]
+            rows.append(dict(h=h, map=name, rates=_complex_list(lam)))
+    return dict(delta=delta, bo=bo, N=N, order=order, rows=rows,
+                seconds=time.perf_counter() - t0)
 
 
 def pole_gap(r, z):
@@ -146,7 +179,8 @@ def pole_gap(r, z):
     return float((B.eval_cos(np.pi) @ z)[0] - (B.eval_cos(0.0) @ z)[0])
 
 
-def confirm_with_time_stepper(states, delta, bo, N, amplitude, t_end, dt_max, tol):
+def confirm_with_time_stepper(states, delta, bo, N, amplitude, t_end, dt_max, tol,
+                              filter_order=36):
     """The time stepper itself (remeshing and filter on, fixed N, small steps), started from the
     stationary state plus ``amplitude`` times the leading shape mode (remeshing gauge):
     the pole-to-pole distance against time, and the growth rate of a fit
@@ -163,7 +197,8 @@ def confirm_with_time_stepper(states, delta, bo, N, amplitude, t_end, dt_max, to
     zeta = zeta / zeta[np.argmax(np.abs(zeta))]
     t = lin.terms
     dX = sb.remesh_derivative(B, lin.X, sb.normal_matrix(t["n_r"], t["n_z"]) @ zeta[:, None])[:, 0]
-    settings = ev.EvolveSettings(N=N, adapt_N=False, tol=tol, dt_max=dt_max)
+    settings = ev.EvolveSettings(N=N, adapt_N=False, tol=tol, dt_max=dt_max,
+                                 filter_order=filter_order)
     state = ev.EvolveState(r=r + amplitude * dX[:N], z=z + amplitude * dX[N:], dt=1e-5)
     evo = ev.Evolver(st.delta, st.bond, state, settings)
     g0 = pole_gap(r, z)
@@ -185,9 +220,30 @@ def confirm_with_time_stepper(states, delta, bo, N, amplitude, t_end, dt_max, to
         if res < best:
             best, p = res, q
     return dict(delta=delta, bo=bo, N=N, amplitude=amplitude, dt_max=dt_max, tol=tol,
+                filter_order=filter_order,
                 predicted=float(sh["eigenvalues"][0].real), fitted_rate=float(p[2]),
                 times=times.tolist(), gap_change=gaps.tolist(), steps=int(state.steps),
                 seconds=time.perf_counter() - t0)
+
+
+QUADRATURE = dict(delta=0.93, bo=100.0, N=256, panels=((8, 16), (4, 16), (8, 24)))
+
+
+def quadrature_check(states, delta, bo, N, panels):
+    """The shape spectrum with other single-layer panels: q grid intervals per panel and
+    n Gauss-Legendre nodes per panel (the time stepper's default is q = 8, n = 16)."""
+    from tether import evolve as ev
+    path = state_path(states, delta, bo)
+    st = read_state(path)
+    rows = []
+    for q, n in panels:
+        t0 = time.perf_counter()
+        B, r, z, _ = sb.state_on_grid(path, st.delta, N, settings=ev.EvolveSettings(q=q, n=n))
+        lin = sb.linearise(B, r, z, st.bond)
+        sh = sb.shape_spectrum(lin, 4)
+        rows.append(dict(q=q, n=n, eigenvalues=_complex_list(sh["eigenvalues"]),
+                         comoving=lin.comoving, seconds=time.perf_counter() - t0))
+    return dict(delta=delta, bo=bo, N=N, rows=rows)
 
 
 def jobs():
@@ -279,25 +335,49 @@ def write_markdown(path, out):
                                 zip(w["eigenvalues"][:2], w["normal_share"][:2]))
             + " | " + ", ".join(f"{x[0]:.3g}" for x in w["normal_problem"][:3])
             + f" | {f['tangential_defect']:.2f} |")
-    lines += ["", "Slowest decaying eigenvalue against the relaxation measured in the runs:", "",
+    lines += ["", "Slowest decaying eigenvalue against the relaxation measured in the runs "
+              "(grids on which the state is a fixed point to better than 1e-3 |U|):", "",
               "| Delta | Bo | N | slowest decaying lambda | predicted tau = -1/lambda "
               "| measured tau |", "|---|---|---|---|---|---|"]
     for row in out["rows"]:
-        if "measured_rate" in row:
+        if "measured_rate" in row and row["comoving"] < 1e-3:
             lines.append(f"| {row['delta']:g} | {row['bo']:g} | {row['N']} | "
                          f"{row['slowest_decaying'][0]:.4g} | {row['predicted_tau']:.3g} | "
                          f"{1.0 / row['measured_rate']:.3g} |")
-    c, d = out["confirm"]["confirm"], out["confirm"]["confirm_default"]
+    cf = out["confirm"]
+    c = cf["confirm"]
     lines += ["", f"The time stepper itself (remeshing on, N = {c['N']}) from the stationary "
               f"state at ({c['delta']:g}, {c['bo']:g}) plus {c['amplitude']:g} times the leading "
-              f"mode (predicted lambda = {c['predicted']:.4g}); fit of the pole-to-pole distance "
-              "to c + a exp(lambda t):", "",
-              "| steps | tol | t_end | steps taken | largest step | fitted lambda |",
-              "|---|---|---|---|---|---|"]
-    for row, what in ((c, f"<= {c['dt_max']:g}"), (d, "error control only")):
+              f"mode (lambda = {c['predicted']:.4g}): change of the pole-to-pole distance "
+              "(initially 7.1e-6), and its log-slope over the second half of the run:", "",
+              "| filter order | steps | tol | t_end | steps taken | largest step | change at t_end "
+              "| log-slope |", "|---|---|---|---|---|---|---|---|"]
+    for key in ("confirm", "confirm_unfiltered", "confirm_default"):
+        row = cf[key]
         h = np.diff(row["times"])
-        lines.append(f"| {what} | {row['tol']:g} | {row['times'][-1]:.3g} | {row['steps']} | "
-                     f"{h.max():.2e} | {row['fitted_rate']:.3g} |")
+        what = "error control only" if row["dt_max"] >= 1 else f"<= {row['dt_max']:g}"
+        t, g = np.array(row["times"]), np.abs(np.array(row["gap_change"]))
+        m = len(t) // 2
+        slope = np.log(g[-1] / g[m]) / (t[-1] - t[m])
+        lines.append(f"| {row.get('filter_order', 36)} | {what} | {row['tol']:g} | "
+                     f"{row['times'][-1]:.3g} | {row['steps']} | {h.max():.2e} | "
+                     f"{row['gap_change'][-1]:.2e} | {slope:.3g} |")
+    fc = out["filter_check"]
+    lines += ["", f"Linearised step of the time stepper at ({fc['delta']:g}, {fc['bo']:g}), "
+              f"N = {fc['N']}: leading rates log(mu)/h of G = [F] D_R C(hJ), with and without "
+              f"the filter of order {fc['order']}:", "",
+              "| h | map | leading rates |", "|---|---|---|"]
+    for row in fc["rows"]:
+        lines.append(f"| {row['h']:g} | {row['map']} | " + ", ".join(
+            f"{x[0]:.4g}" + (f"{x[1]:+.3g}i" if abs(x[1]) > 1e-9 else "")
+            for x in row["rates"][:3]) + " |")
+    qc = out["quadrature"]
+    lines += ["", f"Quadrature check at ({qc['delta']:g}, {qc['bo']:g}), N = {qc['N']}: leading "
+              "eigenvalues with q grid intervals and n Gauss-Legendre nodes per panel:", "",
+              "| q | n | lambda_1 | lambda_2 | lambda_3 |", "|---|---|---|---|---|"]
+    for row in qc["rows"]:
+        lines.append(f"| {row['q']} | {row['n']} | " + " | ".join(
+            f"{x[0]:.5g}" for x in row["eigenvalues"][:3]) + " |")
     if out["missing"]:
         lines += ["", "Not computed: " + ", ".join(out["missing"]) + "."]
     s = out["sphere"]
@@ -308,18 +388,27 @@ def write_markdown(path, out):
         f.write("\n".join(lines))
 
 
+def _load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--states", required=True)
     p.add_argument("--out", required=True)
     p.add_argument("--parts", default=None, help="directory of the per-spectrum results "
                    "(default: OUT without .json + '_parts')")
-    p.add_argument("--only", nargs="*", default=None, help="DELTA:BO:N:GAUGE parts to compute")
+    p.add_argument("--only", nargs="*", default=None, help="DELTA:BO:N:GAUGE parts to compute "
+                   "(or confirm, confirm_default, confirm_unfiltered, quadrature, "
+                   "filter_check); no summary")
+    p.add_argument("--summarize", action="store_true", help="compute nothing: summarize the "
+                   "parts present (the missing ones are listed as not computed)")
     a = p.parse_args(argv)
     out_path = Path(a.out)
     parts_dir = Path(a.parts) if a.parts else out_path.with_name(out_path.stem + "_parts")
     parts_dir.mkdir(parents=True, exist_ok=True)
-    todo = list(jobs())
+    todo = [] if a.summarize else list(jobs())
     if a.only is not None:
         want = {tuple(x.split(":")) for x in a.only}
         todo = [j for j in todo if (f"{j[0]:g}", f"{j[1]:g}", str(j[2]), j[3]) in want]
@@ -337,10 +426,23 @@ def main(argv=None):
         print(f"[stability] ({delta:g}, {bo:g}) N = {N} {gauge}: " + ", ".join(
             f"{x[0]:.5g}{x[1]:+.2g}i" for x in lam[:4]) + f"  co-moving {res['comoving']:.1e}"
             f"  {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+    quad_path = parts_dir / "quadrature.json"
+    if (a.only is None or "quadrature" in a.only) and not quad_path.exists() \
+            and not a.summarize:
+        res = quadrature_check(a.states, **QUADRATURE)
+        with atomic_output(quad_path) as tmp, open(tmp, "w") as f:
+            json.dump(res, f)
+    filt_path = parts_dir / "filter_check.json"
+    if (a.only is None or "filter_check" in a.only) and not filt_path.exists() \
+            and not a.summarize:
+        res = filter_check(a.states, **FILTER_CHECK)
+        with atomic_output(filt_path) as tmp, open(tmp, "w") as f:
+            json.dump(res, f)
     confirm = {}
-    for key, kw in (("confirm", CONFIRM), ("confirm_default", CONFIRM_DEFAULT)):
+    for key, kw in (("confirm", CONFIRM), ("confirm_default", CONFIRM_DEFAULT),
+                    ("confirm_unfiltered", CONFIRM_UNFILTERED)):
         path = parts_dir / f"{key}.json"
-        if (a.only is None or key in a.only) and not path.exists():
+        if (a.only is None or key in a.only) and not path.exists() and not a.summarize:
             res = confirm_with_time_stepper(a.states, **kw)
             with atomic_output(path) as tmp, open(tmp, "w") as f:
                 json.dump(res, f)
@@ -363,7 +465,7 @@ def main(argv=None):
     out = dict(version=code_version(), count=COUNT, cases=[list(c[:3]) for c in CASES],
                measured={f"{k[0]:g}:{k[1]:g}": v for k, v in MEASURED.items()},
                sphere=sphere_check(), rows=summary_rows(parts), confirm=confirm,
-               missing=missing,
+               missing=missing, quadrature=_load(quad_path), filter_check=_load(filt_path),
                parts={part_name(*k): v for k, v in parts.items()})
     with atomic_output(out_path) as tmp, open(tmp, "w") as f:
         json.dump(out, f, indent=1)
