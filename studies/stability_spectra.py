@@ -142,7 +142,7 @@ FILTER_CHECK = dict(delta=0.93, bo=304.0, N=256, steps=(3e-4, 1e-3, 1e-2), order
 
 def filter_check(states, delta, bo, N, steps, order):
     """Leading rates log(mu)/h of the time stepper's linearised step at the state: mu the
-    eigenvalues of G = [F] D_R C(h J), C(hJ) = (I - hJ/2)^-1 (I + hJ/2) the exact flow
+    eigenvalues of G = P_c [F] D_R C(h J), P_c the re-centring, C(hJ) = (I - hJ/2)^-1 (I + hJ/2) the exact flow
     over one step to O(h^3), D_R the remeshing's derivative, F the spectral filter
     exp(-36 (k/N)^order) on r and z (linear) -- with and without F."""
     from tether import evolve_spectral as es
@@ -159,15 +159,26 @@ def filter_check(states, delta, bo, N, steps, order):
         return np.concatenate([a, b])
     F = np.column_stack([filt(e) for e in np.eye(2 * N)])
     eye = np.eye(2 * N)
+    # re-centring after the step, as the time stepper does: dX -> dX - e_z dz_c(dX), with
+    # dz_c = c . (normal part of dX) (a tangential move does not shift the centroid)
+    t = lin.terms
+    c = sb.constraint_functionals(B, r, z, t)[2] @ sb.normal_matrix(t["n_r"], t["n_z"]).T
+    e_z = np.concatenate([np.zeros(N), np.ones(N)])
+    Pc = eye - np.outer(e_z, c) / (c @ e_z)
     rows = []
     for h in steps:
         C = np.linalg.solve(eye - 0.5 * h * lin.J, eye + 0.5 * h * lin.J)
-        for name, G in (("remeshing", DR @ C), ("remeshing and filter", F @ DR @ C)):
-            mu = np.linalg.eigvals(G)
-            mu = mu[np.abs(mu) > 1e-8]
+        ez = np.concatenate([np.zeros(N), np.ones(N)]) / np.sqrt(N)
+        for name, G in (("remeshing", Pc @ DR @ C), ("remeshing and filter", Pc @ F @ DR @ C)):
+            mu, V = np.linalg.eig(G)
+            keep = np.abs(mu) > 1e-8
+            mu, V = mu[keep], V[:, keep]
             lam = np.log(mu.astype(complex)) / h
-            lam = lam[np.argsort(-lam.real)[:4]]
-            rows.append(dict(h=h, map=name, rates=_complex_list(lam)))
+            lead = np.argsort(-lam.real)[:4]
+            # |cos| of each eigenvector with the uniform shift e_z
+            shift = np.abs(ez @ V[:, lead]) / np.linalg.norm(V[:, lead], axis=0)
+            rows.append(dict(h=h, map=name, rates=_complex_list(lam[lead]),
+                             shift_overlap=[float(x) for x in shift]))
     return dict(delta=delta, bo=bo, N=N, order=order, rows=rows,
                 seconds=time.perf_counter() - t0)
 
@@ -364,13 +375,15 @@ def write_markdown(path, out):
                      f"{row['gap_change'][-1]:.2e} | {slope:.3g} |")
     fc = out["filter_check"]
     lines += ["", f"Linearised step of the time stepper at ({fc['delta']:g}, {fc['bo']:g}), "
-              f"N = {fc['N']}: leading rates log(mu)/h of G = [F] D_R C(hJ), with and without "
-              f"the filter of order {fc['order']}:", "",
+              f"N = {fc['N']}: leading rates log(mu)/h of G = P_c [F] D_R C(hJ) (P_c the "
+              f"re-centring), with and without the filter of order {fc['order']} (in brackets: "
+              "abs(cos) of the eigenvector with the uniform shift e_z):", "",
               "| h | map | leading rates |", "|---|---|---|"]
     for row in fc["rows"]:
         lines.append(f"| {row['h']:g} | {row['map']} | " + ", ".join(
             f"{x[0]:.4g}" + (f"{x[1]:+.3g}i" if abs(x[1]) > 1e-9 else "")
-            for x in row["rates"][:3]) + " |")
+            + (f" ({c:.4f})" if "shift_overlap" in row else "")
+            for x, c in zip(row["rates"][:3], row.get("shift_overlap", [0] * 3))) + " |")
     qc = out["quadrature"]
     lines += ["", f"Quadrature check at ({qc['delta']:g}, {qc['bo']:g}), N = {qc['N']}: leading "
               "eigenvalues with q grid intervals and n Gauss-Legendre nodes per panel:", "",
