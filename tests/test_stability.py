@@ -123,8 +123,8 @@ def test_pear_is_stable_with_converged_leading_eigenvalues(pear):
     b = sb.stationary_stability(pear, 96, count=4, gauge="normal")
     la, lb = a["shape"]["eigenvalues"], b["shape"]["eigenvalues"]
     assert np.all(la.real < 0) and np.all(lb.real < 0)
-    # measured: the slowest mode -0.15986 (N = 64), -0.15918 (96), -0.15909 (128); the
-    # next three agree to 2e-5 relative
+    # measured: the slowest mode -0.15986 (N = 64), -0.15918 (96); the next three agree
+    # to 2e-5 relative
     assert abs(la[0] - lb[0]) < 1e-2 * abs(lb[0])
     assert np.max(np.abs(la[1:] - lb[1:]) / np.abs(lb[1:])) < 1e-4
     # the raw operator's translation eigenvalue sits in a cluster of three neutral modes
