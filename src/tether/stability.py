@@ -26,7 +26,10 @@ zeta' = sigma(X) / (n* . n(X)), sigma = (V - U* e_z) . n, and its linearisation
 
     L = N^T J N + (dn/dX N)^T (u - U* e_z),     N = [diag(n_r); diag(n_z)]  (2N x N),
 
-(the second term vanishes at a stationary state).  If J (eta tau) = 0 exactly, the
+(the second term vanishes at a stationary state).  With ``gauge="remeshed"`` the normal
+displacement is put on the grid as the time stepper's re-equidistribution puts it,
+dX = D_R N zeta (D_R the remeshing's derivative), and L = N^T J D_R N + ...; in the
+continuum both gauges give the same spectrum.  If J (eta tau) = 0 exactly, the
 spectrum of J is that of L plus N zeros; :func:`full_spectrum` measures how far that
 holds and the normal share of each eigenvector of J.
 
