@@ -32,6 +32,7 @@ include: "rules/dynamics.smk"
 include: "rules/figures.smk"
 include: "rules/paper.smk"
 include: "rules/studies.smk"
+include: "rules/studies_stability.smk"
 include: "rules/benchmarks.smk"
 
 

@@ -1,5 +1,6 @@
 # Research probes of the dynamics (target `studies`): why the Fig. 1 run is not yet
-# stationary, what sets its time step, and the long-time limit against `tether steady`.
+# stationary, what sets its time step, the long-time limit against `tether steady`, and
+# the linear stability of stationary states (rules/studies_stability.smk).
 
 
 rule studies:
@@ -9,6 +10,7 @@ rule studies:
         f"{OUT}/benchmarks/exact_jacobian_probe.json",
         [f"{OUT}/benchmarks/long_time_comparison.json", f"{OUT}/figures/long_time.pdf"]
         if LONG_TIME else [],
+        f"{OUT}/figures/stability_spectra.pdf",
 
 
 rule evolve_fig1_continued:

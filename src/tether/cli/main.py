@@ -2,7 +2,8 @@
 
 * ``tether drag``: axial drag of a rigid spheroid (:mod:`tether.cli.drag`);
 * ``tether steady``: one stationary settling vesicle (:mod:`tether.cli.steady`);
-* ``tether evolve``: the time-dependent settling (:mod:`tether.cli.evolve`).
+* ``tether evolve``: the time-dependent settling (:mod:`tether.cli.evolve`);
+* ``tether stability``: the spectrum about a stationary state (:mod:`tether.cli.stability`).
 
 Errors in the input are reported as one line naming the option and its accepted range,
 exit status 2, before any computation and with nothing written (the ranges of Delta and Bo
@@ -14,7 +15,7 @@ import argparse
 import sys
 
 from .. import __version__
-from . import drag, evolve, steady
+from . import drag, evolve, stability, steady
 from .common import InputError, limit_blas_threads
 
 
@@ -27,6 +28,7 @@ def build_parser():
     drag.add_parser(sub)
     steady.add_parser(sub)
     evolve.add_parser(sub)
+    stability.add_parser(sub)
     return parser
 
 
