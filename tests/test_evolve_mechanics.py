@@ -129,3 +129,20 @@ def test_profile_derivatives_of_the_unit_sphere():
     assert np.allclose(prof.z_theta(t, 2), np.cos(t), atol=1e-11)
     assert np.allclose(prof.gamma_theta(t), 2.0 + np.cos(2.0 * t), atol=1e-14)
     assert np.allclose(prof.gamma_theta(t, 1), -2.0 * np.sin(2.0 * t), atol=1e-12)
+
+
+def test_kernel_derivative_along_directions_is_the_product(prolate):
+    # K D from m assemblies equals K @ D from 2N: the shift and the dilation directions
+    # (where K's exact products are 0 and u) and a random one, to the differences' error
+    B, r, z, Df, u = prolate
+    N = B.N
+    K = kernel_derivative(B, r, z, Df)
+    rng = np.random.default_rng(5)
+    D = np.column_stack([np.concatenate([np.zeros(N), np.ones(N)]),
+                         np.concatenate([r, z]), rng.standard_normal(2 * N)])
+    KD = kernel_derivative(B, r, z, Df, directions=D)
+    scale = np.max(np.abs(u))
+    assert KD.shape == (2 * N, 3)
+    for j in range(3):
+        size = np.max(np.abs(D[:, j]))
+        assert np.max(np.abs(KD[:, j] - K @ D[:, j])) < 1e-4 * scale * size, j

@@ -38,14 +38,22 @@ class Frame:
             raise EvolveError("non-finite velocity (tension solve failed)")
         self._lu = {}
 
+    def tension_system(self):
+        """The matrix of the tension solve: A, or with gauge "mean" A bordered by the area
+        weights (the mean tension fixed; one extra unknown and equation)."""
+        if self.gauge != "mean":
+            return self.A
+        N = self.B.N
+        K = np.zeros((N + 1, N + 1))
+        K[:N, :N] = self.A
+        K[:N, N] = self.w_area
+        K[N, :N] = self.w_area
+        return K
+
     def _solve_tension(self, rhs):
         if self.gauge == "mean":
             N = self.B.N
-            K = np.zeros((N + 1, N + 1))
-            K[:N, :N] = self.A
-            K[:N, N] = self.w_area
-            K[N, :N] = self.w_area
-            return np.linalg.solve(K, np.concatenate([rhs, [0.0]]))[:N]
+            return np.linalg.solve(self.tension_system(), np.concatenate([rhs, [0.0]]))[:N]
         return np.linalg.solve(self.A, rhs)
 
     # -- diagnostics

@@ -117,18 +117,28 @@ def grid_velocity(B, r, z, Df):
     return grid_single_layer(B, single_layer_matrix(meridian(B, r, z))) @ Df
 
 
-def kernel_derivative(B, r, z, Df, eps=1e-7):
-    """K = d(S_g(r, z) Df)/d(r, z) at fixed grid traction Df: (2N, 2N), columns [r; z].
+def kernel_derivative(B, r, z, Df, eps=1e-7, directions=None):
+    """K = d(S_g(r, z) Df)/d(r, z) at fixed grid traction Df: (2N, 2N), columns [r; z];
+    with ``directions`` (2N, m) the product K D instead (m assemblies, not 2N).
 
-    One-sided differences with step ``eps`` (2N single-layer assemblies): the single layer
-    is smooth in the node positions, so they are accurate to ~eps relative.
+    One-sided differences with step ``eps`` (relative to the largest entry of a direction;
+    one single-layer assembly per column): the single layer is smooth in the node
+    positions, so they are accurate to ~eps relative.
     """
     N = B.N
     X0 = np.concatenate([r, z])
     u0 = grid_velocity(B, r, z, Df)
-    K = np.empty((2 * N, 2 * N))
-    for j in range(2 * N):
-        X = X0.copy()
-        X[j] += eps
-        K[:, j] = (grid_velocity(B, X[:N], X[N:], Df) - u0) / eps
-    return K
+    if directions is None:
+        K = np.empty((2 * N, 2 * N))
+        for j in range(2 * N):
+            X = X0.copy()
+            X[j] += eps
+            K[:, j] = (grid_velocity(B, X[:N], X[N:], Df) - u0) / eps
+        return K
+    KD = np.empty((2 * N, directions.shape[1]))
+    for j in range(directions.shape[1]):
+        d = directions[:, j]
+        step = eps / max(np.max(np.abs(d)), 1e-300)
+        X = X0 + step * d
+        KD[:, j] = (grid_velocity(B, X[:N], X[N:], Df) - u0) / step
+    return KD

@@ -57,7 +57,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from ..bie.single_layer import single_layer_matrix
 from ..steady.files import read_state
 from . import mechanics, remesh, spectral
 from .frame import Frame, gl_weights
@@ -70,34 +69,6 @@ class StabilityError(ValueError):
 
 
 # ---------------------------------------------------------------------------- pieces
-def grid_velocity_gl(B, X, Df_gl):
-    """Single-layer velocity at the Gauss-Legendre nodes of the shape X = [r; z] for the
-    fixed traction Df_gl given at those nodes."""
-    N = B.N
-    mer = mechanics.meridian(B, X[:N], X[N:])
-    return single_layer_matrix(mer) @ Df_gl
-
-
-def kernel_derivative(B, r, z, Df, directions=None, eps=1e-7):
-    """K D: the derivative of S(X) Df with respect to the shape X = [r; z] along the
-    columns of ``directions`` (2N, m; default: the 2N unit vectors, K itself), at fixed
-    grid traction Df.  One-sided differences with step eps (one single-layer assembly
-    per column; the quadrature is smooth in the node positions)."""
-    N = B.N
-    X0 = np.concatenate([r, z])
-    Df_gl = np.concatenate([B.Es0 @ Df[:N], B.Ec0 @ Df[N:]])
-    u0 = grid_velocity_gl(B, X0, Df_gl)
-    if directions is None:
-        directions = np.eye(2 * N)
-    out = np.empty((2 * N, directions.shape[1]))
-    for j in range(directions.shape[1]):
-        d = directions[:, j]
-        scale = eps / max(np.max(np.abs(d)), 1e-300)
-        du = (grid_velocity_gl(B, X0 + scale * d, Df_gl) - u0) / scale
-        out[:, j] = np.concatenate([B.grid_from_gl(du[:B.M]), B.grid_from_gl(du[B.M:])])
-    return out
-
-
 def divergence_shape_derivative(B, r, z, u):
     """D_u = d(Div(X) u)/dX (N, 2N) at fixed grid velocity u, analytic.
 
@@ -182,11 +153,7 @@ class Linearisation:
 def _tension_solver(fr):
     if fr.gauge == "mean":
         N = fr.B.N
-        K = np.zeros((N + 1, N + 1))
-        K[:N, :N] = fr.A
-        K[:N, N] = fr.w_area
-        K[N, :N] = fr.w_area
-        lu = scipy.linalg.lu_factor(K)
+        lu = scipy.linalg.lu_factor(fr.tension_system())
 
         def solve(rhs):
             rhs = np.atleast_2d(rhs.T).T
@@ -258,11 +225,11 @@ def linearise(B, r, z, bond, full=False, gauge="normal", tension_gauge="none", e
     seconds["frozen"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if full:
-        K = kernel_derivative(B, r, z, fr.Df, eps=eps)
+        K = mechanics.kernel_derivative(B, r, z, fr.Df, eps=eps)
         J = W + project(K) - fr.SgT @ solve(Du)
         JD = J @ D
     else:
-        KD = kernel_derivative(B, r, z, fr.Df, directions=D, eps=eps)
+        KD = mechanics.kernel_derivative(B, r, z, fr.Df, eps=eps, directions=D)
         J = None
         JD = W @ D + project(KD) - fr.SgT @ solve(Du @ D)
     seconds["kernel_derivative"] = time.perf_counter() - t0
@@ -278,6 +245,12 @@ def linearise(B, r, z, bond, full=False, gauge="normal", tension_gauge="none", e
 
 
 # ---------------------------------------------------------------------------- spectra
+def _normal_share(vec, terms, N):
+    """|n . v| / |v| of each eigenvector column v = [v_r; v_z]: its normal content."""
+    normal = vec[:N] * terms["n_r"][:, None] + vec[N:] * terms["n_z"][:, None]
+    return np.linalg.norm(normal, axis=0) / np.linalg.norm(vec, axis=0)
+
+
 def _sorted(lam, vec, count):
     order = np.argsort(-lam.real)[:count]
     return lam[order], vec[:, order]
@@ -339,8 +312,7 @@ def full_spectrum(lin, count=8):
     N = lin.N
     lam, vec = np.linalg.eig(lin.J)
     lam, vec = _sorted(lam, vec, count)
-    share = np.linalg.norm(vec[:N] * t["n_r"][:, None] + vec[N:] * t["n_z"][:, None],
-                           axis=0) / np.linalg.norm(vec, axis=0)
+    share = _normal_share(vec, t, N)
     JT = lin.J @ tangent_matrix(t["t_r"], t["t_z"])
     return dict(eigenvalues=lam, normal_share=share,
                 tangential_defect=float(np.max(np.abs(JT)) / np.max(np.abs(lin.JN))))
@@ -353,8 +325,7 @@ def frozen_spectrum(lin, count=8):
     N = lin.N
     lam, vec = np.linalg.eig(lin.W)
     lam, vec = _sorted(lam, vec, count)
-    share = np.linalg.norm(vec[:N] * t["n_r"][:, None] + vec[N:] * t["n_z"][:, None],
-                           axis=0) / np.linalg.norm(vec, axis=0)
+    share = _normal_share(vec, t, N)
     Nm = normal_matrix(t["n_r"], t["n_z"])
     lam_n = np.linalg.eigvals(Nm.T @ lin.W @ Nm)
     return dict(eigenvalues=lam, normal_share=share,
