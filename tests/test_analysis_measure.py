@@ -287,8 +287,8 @@ def test_crossings_at_grid_points_and_plateaus():
 def test_uniform_tube_is_still_a_tether():
     # alpha = 0: along the tube psi = pi/2 to the last bit (the bulbs' weights underflow),
     # r has no strict minimum.  The neck is the start of the plateau (the first point at the
-    # minimum radius, the mother junction); before the fix of _crossings no neck was found
-    # and has_tether was False.  measured: r - a = -1.6e-11, L - ell = -1.5e-3
+    # minimum radius, the mother junction): _crossings must treat the plateau as one
+    # crossing, else no neck is found.  measured: r - a = -1.6e-11, L - ell = -1.5e-3
     prof, e = tethered(alpha=0.0, eps_rel=0.01)
     m = measure(prof)
     assert m["has_tether"] is True
