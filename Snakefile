@@ -51,8 +51,13 @@ localrules:
     paper,
 
 
+# The states and the Fig. 1 run are inputs of `all` so that a fresh clone computes them
+# whatever the order in which git wrote the committed outputs of data/full/ (Snakemake
+# reruns a job only when an input is newer than its output or an output is missing).
 rule all:
     input:
+        STATES,
+        [f"{OUT}/evolve/fig1.h5"] if FIG1["enabled"] else [],
         expand(f"{OUT}/figures/{{name}}.pdf", name=FIGURES),
         f"{OUT}/fit/lambda.json",
         f"{OUT}/tables/stationary.csv",
