@@ -213,9 +213,11 @@ def test_evolve_resume_after_kills_ends_where_the_uninterrupted_run_ends(tmp_pat
             with h5py.File(partial, "r") as f:
                 steps = int(f.attrs["steps"])
         resumed_from.append(steps)
-        # the first kill at a random time, the next ones just after a new checkpoint
+        # every kill at a random time just after a new checkpoint: a kill before the
+        # first checkpoint or after the end (the run's speed varies with the load on the
+        # machine) would leave nothing to resume from
         code, _ = _killed_run(EVOLVE_NEW, out, rng, duration, False, *ck,
-                              after_checkpoint=k > 0)
+                              after_checkpoint=True)
         if out.exists():
             # finished (or killed between the final write and removing the checkpoint)
             assert code in (0, -signal.SIGKILL)

@@ -81,7 +81,8 @@ def test_two_runs_write_the_same_science_bytes(reduced_run, tmp_path):
     proc = snakemake(second, "--cores", "2", "--configfile", "config/ci.yaml")
     assert proc.returncode == 0, proc.stderr[-4000:]
     a, b = science_hashes(first / RUN), science_hashes(second / RUN)
-    assert len(a) >= 30
+    # every state, the table, the fit JSON and its macros, four figures as PDF and PNG
+    assert len(a) == sum(len(c["bo"]) for c in CI["chains"]) + 3 + 8, sorted(a)
     assert a == b, sorted(k for k in a if a[k] != b.get(k))
 
 
