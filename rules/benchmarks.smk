@@ -150,7 +150,7 @@ rule reach:
 rule fig_continuation_reach:
     """r, L and U against Bo along each continuation of the reach study."""
     input:
-        [f"{OUT}/reach/d{fmt(d)}.csv" for d in REACH["deltas"]],
+        [f"{OUT}/reach/d{spell(d)}.csv" for d in REACH["deltas"]],
     output:
         pdf=f"{OUT}/figures/continuation_reach.pdf",
         png=f"{OUT}/figures/continuation_reach.png",
@@ -194,7 +194,7 @@ rule hard_cases:
     input:
         table=f"{OUT}/tables/stationary.csv",
         evolve=f"{OUT}/evolve/fig1.h5",
-        reach=[f"{OUT}/reach/d{fmt(d)}.csv" for d in REACH["deltas"]],
+        reach=[f"{OUT}/reach/d{spell(d)}.csv" for d in REACH["deltas"]],
         evolve_hard=expand(f"{OUT}/evolve/hard/{{case}}.json", case=EVOLVE_HARD_CASES),
     output:
         csv=f"{OUT}/tables/hard_cases.csv",

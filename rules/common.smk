@@ -8,7 +8,7 @@
 import os
 import sys
 
-from tether.workflow import ConfigError, check_config, state_name
+from tether.workflow import ConfigError, check_config, spell, state_name
 
 # Every job is single-threaded (one thread each, two jobs share the two cores): two jobs
 # with 2 OpenBLAS threads each made a 1056 x 1056 solve 10x slower (BENCHMARKS.md 4d).
@@ -33,12 +33,7 @@ def state(delta, bo):
     return f"{OUT}/states/{state_name(delta, bo)}.h5"
 
 
-def fmt(x):
-    """Canonical spelling of a parameter in file names (0.93, 304, 1.1)."""
-    return f"{float(x):g}"
-
-
-CHAINS = {fmt(c["delta"]): [fmt(b) for b in c["bo"]] for c in config["chains"]}
+CHAINS = {spell(c["delta"]): [spell(b) for b in c["bo"]] for c in config["chains"]}
 STATES = [state(d, b) for d, bos in CHAINS.items() for b in bos]
 FIG1 = config["fig1"]
 FIGURES = ["fig2_shapes", "fig3_profiles", "fig4_tension", "lambda_sensitivity"] + (
@@ -47,9 +42,9 @@ FIGURES = ["fig2_shapes", "fig3_profiles", "fig4_tension", "lambda_sensitivity"]
 BENCH = config["benchmarks"]
 REACH = BENCH.get("reach", {"deltas": [], "bo_max": 1000, "wall_limit": 900})
 EVOLVE_HARD = BENCH.get("evolve_hard", {"cases": []})
-EVOLVE_HARD_CASES = {f"d{fmt(c['delta'])}_bo{fmt(c['bo'])}": c for c in EVOLVE_HARD["cases"]}
+EVOLVE_HARD_CASES = {f"d{spell(c['delta'])}_bo{spell(c['bo'])}": c for c in EVOLVE_HARD["cases"]}
 LONG_TIME = BENCH.get("long_time")
-LONG_TIME_CASE = f"d{fmt(LONG_TIME['delta'])}_bo{fmt(LONG_TIME['bo'])}" if LONG_TIME else None
+LONG_TIME_CASE = f"d{spell(LONG_TIME['delta'])}_bo{spell(LONG_TIME['bo'])}" if LONG_TIME else None
 LONG_TIME_STEADY = state(LONG_TIME["delta"], LONG_TIME["bo"]) if LONG_TIME else []
 
 

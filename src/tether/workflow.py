@@ -22,9 +22,14 @@ class ConfigError(ValueError):
     """A configuration the workflow refuses; the message names the key."""
 
 
+def spell(x):
+    """Canonical spelling of a parameter in file names and keys (0.93, 304, 1.1)."""
+    return f"{float(x):g}"
+
+
 def state_name(delta, bo):
     """File stem of the state at (delta, bo): d<delta>/bo<bo>, canonical spelling."""
-    return f"d{float(delta):g}/bo{float(bo):g}"
+    return f"d{spell(delta)}/bo{spell(bo)}"
 
 
 def _where(error):
@@ -46,13 +51,13 @@ def check_chains(config, check_case=scene_check_case):
     seen = {}
     for i, chain in enumerate(config["chains"]):
         delta, bos = chain["delta"], chain["bo"]
-        key = f"{float(delta):g}"
+        key = spell(delta)
         if key in seen:
             raise ConfigError(f"config['chains'][{i}]: Delta = {delta} is already the excess "
                               f"area of chains[{seen[key]}]; list each Delta once (a "
                               "duplicate state)")
         seen[key] = i
-        spelled = [f"{float(b):g}" for b in bos]
+        spelled = [spell(b) for b in bos]
         for a, b, sa, sb in zip(bos[:-1], bos[1:], spelled[:-1], spelled[1:]):
             if sa == sb:
                 raise ConfigError(f"config['chains'][{i}]['bo']: Bo = {b} is listed twice "
