@@ -2,18 +2,21 @@
 
 Case: the Fig. 1 vesicle (Delta = 0.97, Bo = 490) released from the prolate spheroid, up
 to T = 0.05 (the pear stage, before the tether: a window every tolerance can afford).
-Two sweeps, each on one core:
+Three sweeps, each on one core:
 
 * tolerance: the local error tolerance ``tol`` (normal displacement per step, R0) from
-  1e-4 to 3e-7 with the default adaptive grid; reference: the run at ``tol`` = 1e-8;
+  1e-4 to 3e-7 with the default adaptive grid and the default scheme ROS2; reference: the
+  run at ``tol`` = 1e-8;
+* tolerance, ros34pw2: the same tolerances with the third-order scheme ROS34PW2, against
+  the same reference;
 * resolution: a fixed Fourier grid N (no grid adaptation) at ``tol`` = 1e-6; reference:
   N = 256 at the same tolerance.
 
 Errors at T: the settling velocity U (relative), the centroid position (absolute, R0),
 the shape (max distance between the two meridians sampled at equal fractions of their
 arclength, after both are centred on their centroids; R0), and the conservation errors
-of the run itself (area and volume drift, relative).  Columns: sweep, tol, N, steps,
-rejected, seconds, and the errors.  Usage:
+of the run itself (area and volume drift, relative).  Columns: sweep, scheme, tol, N,
+steps, rejected, seconds, and the errors.  Usage:
 
     python benchmarks/evolve_work_precision.py --out data/benchmarks/evolve_work_precision.csv
 """
@@ -77,20 +80,30 @@ def errors(q, shape, q_ref, shape_ref):
                 shape_error=float(dist))
 
 
-def sweep(name, settings_list, reference_settings, log):
-    log(f"{name}: reference run")
-    q_ref, shape_ref = one_run(reference_settings)
-    log(f"  reference: {q_ref['steps']} steps, N = {q_ref['N']}, {q_ref['seconds']:.1f} s")
-    rows = [dict(sweep=name, tol=reference_settings.tol, N_setting=reference_settings.N,
-                 reference=True, **q_ref, velocity_error=0.0, centroid_error=0.0,
-                 shape_error=0.0)]
+def sweep(name, settings_list, reference_settings, log, reference=None):
+    """Rows of one sweep; ``reference``: (quantities, shape) of a reference already run
+    (then no reference row is written)."""
+    rows = []
+    if reference is None:
+        log(f"{name}: reference run")
+        q_ref, shape_ref = one_run(reference_settings)
+        log(f"  reference: {q_ref['steps']} steps, N = {q_ref['N']}, "
+            f"{q_ref['seconds']:.1f} s")
+        rows.append(dict(sweep=name, scheme=reference_settings.scheme,
+                         tol=reference_settings.tol, N_setting=reference_settings.N,
+                         reference=True, **q_ref, velocity_error=0.0, centroid_error=0.0,
+                         shape_error=0.0))
+    else:
+        q_ref, shape_ref = reference
     for st in settings_list:
         q, shape = one_run(st)
         e = errors(q, shape, q_ref, shape_ref)
-        rows.append(dict(sweep=name, tol=st.tol, N_setting=st.N, reference=False, **q, **e))
-        log(f"  tol {st.tol:.0e} N {st.N}: {q['steps']} steps, {q['seconds']:.1f} s, "
-            f"U error {e['velocity_error']:.2e}, shape error {e['shape_error']:.2e}")
-    return rows
+        rows.append(dict(sweep=name, scheme=st.scheme, tol=st.tol, N_setting=st.N,
+                         reference=False, **q, **e))
+        log(f"  {st.scheme} tol {st.tol:.0e} N {st.N}: {q['steps']} steps, "
+            f"{q['seconds']:.1f} s, U error {e['velocity_error']:.2e}, shape error "
+            f"{e['shape_error']:.2e}")
+    return rows, (q_ref, shape_ref)
 
 
 def main(argv=None):
@@ -106,11 +119,13 @@ def main(argv=None):
     base = EvolveSettings()
     tols = TOLS[:2] if args.quick else TOLS
     grids = GRIDS[:2] if args.quick else GRIDS
-    rows = sweep("tolerance", [replace(base, tol=t) for t in tols],
-                 replace(base, tol=TOL_REFERENCE if not args.quick else 1e-6), log)
+    rows, reference = sweep("tolerance", [replace(base, tol=t) for t in tols],
+                            replace(base, tol=TOL_REFERENCE if not args.quick else 1e-6), log)
+    rows += sweep("tolerance", [replace(base, tol=t, scheme="ros34pw2") for t in tols], None,
+                  log, reference=reference)[0]
     fixed = replace(base, adapt_N=False, tol=GRID_TOL if not args.quick else 1e-5)
     rows += sweep("resolution", [replace(fixed, N=n) for n in grids],
-                  replace(fixed, N=GRID_REFERENCE if not args.quick else 96), log)
+                  replace(fixed, N=GRID_REFERENCE if not args.quick else 96), log)[0]
     df = pd.DataFrame(rows)
     df["delta"], df["bo"], df["t_end"] = DELTA, BOND, T_END
     df["code_version"] = code_version()

@@ -47,10 +47,17 @@ fig1:                  # dynamics from a prolate shape (tether evolve)
   # above ~5e-4 excited a grid-scale mode at the rear pole near t ~ 0.44 and a step cap of
   # 3e-4 was needed; order 16 runs without a cap (BENCHMARKS.md section 4b)
   filter_order: 16
+  # third-order Rosenbrock-W steps: the same U(1) to 4e-6 in about a third of the time of
+  # ros2 (BENCHMARKS.md section 4g)
+  scheme: ros34pw2
   snapshots: [0.0, 0.004, 0.016, 0.04, 0.1, 0.2, 0.4, 0.7, 1.0]
   # benchmarks target: the run continued from its final state for this long, to measure the
   # slow drift toward the stationary state (studies/fig1_diagnosis.py, docs/dynamics.md)
   continued_t_end: 1.0
+  # rule evolve_fig1_rest (not in the default): the run continued toward rest, resumable,
+  # at most this many seconds per invocation; the final tether needs N ~ 1760
+  rest_wall: 3000
+  rest_max_grid: 2048
 
 fig2:                  # shapes at fixed Delta as Bo grows
   delta: 0.93

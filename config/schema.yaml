@@ -44,8 +44,11 @@ properties:
       tol: {$ref: "#/definitions/positive"}
       dt_max: {$ref: "#/definitions/positive"}
       filter_order: {type: integer, minimum: 0}
+      scheme: {enum: [ros2, ros34pw2]}
       snapshots: {type: array, items: {type: number, minimum: 0}}
       continued_t_end: {$ref: "#/definitions/positive"}
+      rest_wall: {$ref: "#/definitions/positive"}
+      rest_max_grid: {type: integer, minimum: 16, maximum: 4096}
     required: [enabled, delta, bo]
   fig2:
     type: object

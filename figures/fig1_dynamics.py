@@ -2,7 +2,7 @@
 eta R0^3/kappa), with the stationary state of the same (Delta, Bo) for comparison.
 
 Usage: python figures/fig1_dynamics.py OUT.pdf OUT.png EVOLVE.h5 STEADY.h5
-           [--times T1,T2,...] [--relative-velocity]
+           [--times T1,T2,...] [--relative-velocity] [--stability SPECTRA.json]
 Top: shapes to scale, side by side (front pole at the bottom); the last one in red is the
 stationary solution of `tether steady`.  Bottom: settling velocity U(t), minimum radius and
 (files that record it) the relative shape-change rate max |(u - U e_z).n| kappa_max against
@@ -11,6 +11,10 @@ time, with the stationary values and the stationarity threshold as dashed lines.
 --times shows only the snapshots nearest to these times (and the last one); with
 --relative-velocity the first panel is |U(t) / U_steady - 1| on a log scale, for a run that
 reaches the stationary state (the long-time comparison of the benchmarks target).
+--stability adds, under the title, what the linear stability study
+(studies/stability_spectra.py) says of the stationary state at this (Delta, Bo): its
+leading and slowest decaying eigenvalues on the finest grid computed, or that it was not
+computed.
 """
 import argparse
 import json
@@ -21,7 +25,25 @@ import numpy as np
 from _common import draw_shape, plt, read_profile, save
 
 
-def main(pdf, png, evolve, steady, times=None, relative_velocity=False):
+def stability_line(path, delta, bo):
+    """One line on the stationary state's spectrum (every grid computed) from the
+    stability study's JSON."""
+    with open(path) as f:
+        spectra = json.load(f)
+    rows = sorted((r for r in spectra["rows"] if r["delta"] == delta and r["bo"] == bo),
+                  key=lambda r: -r["N"])
+    if not rows:
+        return "linear stability of the stationary state: not computed"
+    slow = [r["slowest_decaying"][0] for r in rows]
+    agree = len(rows) > 1 and abs(slow[0] / slow[1] - 1.0) < 0.1
+    return ("stationary state linearised, N = " + " / ".join(str(r["N"]) for r in rows)
+            + ": leading eigenvalue " + " / ".join(f"{r['leading'][0]:+.3g}" for r in rows)
+            + ", slowest decaying " + " / ".join(f"{x:.3g}" for x in slow)
+            + (" (grids agree to 10 %)" if agree else
+               " (not converged in the grid)" if len(rows) > 1 else " (one grid)"))
+
+
+def main(pdf, png, evolve, steady, times=None, relative_velocity=False, stability=None):
     with h5py.File(evolve, "r") as f:
         a = dict(f.attrs)
         snaps = [(float(g.attrs["time"]), g["r"][()], g["z"][()])
@@ -50,7 +72,9 @@ def main(pdf, png, evolve, steady, times=None, relative_velocity=False):
     status = "stationary" if a.get("stationary") else "not yet stationary"
     ax.set_title(f"$\\Delta$ = {a['delta']:g}, Bo = {a['bo']:g}: settling from a prolate "
                  f"spheroid (time in $\\eta R_0^3/\\kappa$; {status} at t = "
-                 f"{a['final_time']:.3g})", fontsize=9)
+                 f"{a['final_time']:.3g})"
+                 + (f"\n{stability_line(stability, float(a['delta']), float(a['bo']))}"
+                    if stability else ""), fontsize=9 if not stability else 8)
     rate = "shape_rate" in hist and np.any(np.isfinite(hist["shape_rate"]))
     width = 0.235 if rate else 0.38
     ax1 = fig.add_axes([0.07, 0.07, width, 0.22])
@@ -87,5 +111,7 @@ if __name__ == "__main__":
     p.add_argument("steady")
     p.add_argument("--times", type=lambda v: [float(x) for x in v.split(",")])
     p.add_argument("--relative-velocity", action="store_true")
+    p.add_argument("--stability", default=None)
     args = p.parse_args()
-    main(args.pdf, args.png, args.evolve, args.steady, args.times, args.relative_velocity)
+    main(args.pdf, args.png, args.evolve, args.steady, args.times, args.relative_velocity,
+         args.stability)

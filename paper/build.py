@@ -52,13 +52,49 @@ def lambda_table(fit):
     return rows
 
 
-def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp):
+def stability_sentence(path, delta, bo):
+    """What the linear stability study says of the stationary state at (delta, bo), on each
+    grid computed, and of the relaxation it predicts where a run reached rest (empty
+    without the study)."""
+    if not path:
+        return ""
+    with open(path) as f:
+        sp = json.load(f)
+    rows = sorted((r for r in sp["rows"] if r["delta"] == delta and r["bo"] == bo),
+                  key=lambda r: -r["N"])
+    out = ""
+    if rows:
+        grids = " / ".join(str(r["N"]) for r in rows)
+        lead = " / ".join(f"{r['leading'][0]:+.3g}" for r in rows)
+        slow = [r["slowest_decaying"][0] for r in rows]
+        agree = len(rows) > 1 and abs(slow[0] / slow[1] - 1.0) < 0.1
+        out += (f"  Linearised about the stationary state (`tether stability`, N = {grids}): "
+                f"leading eigenvalue {lead}, slowest decaying "
+                + " / ".join(f"{x:.3g}" for x in slow)
+                + ("; the grids agree to 10 %" if agree else
+                   "; not converged in the grid" if len(rows) > 1 else "; one grid only")
+                + " (docs/stability.md).")
+    for key, m in sp.get("measured", {}).items():
+        d, b = (float(x) for x in key.split(":"))
+        cand = [r for r in sp["rows"] if r["delta"] == d and r["bo"] == b]
+        if cand:
+            taus = sorted(-1.0 / r["slowest_decaying"][0] for r in cand)
+            out += (f"  At ({d:g}, {b:g}), where the run reaches rest, the slowest decaying "
+                    f"mode predicts a relaxation time of {taus[0]:.2g}-{taus[-1]:.3g} "
+                    f"({len(cand)} grids) against the {m['tau']:g} measured.")
+    return out
+
+
+def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None):
     fit = json.load(open(fit_json))
     st = pd.read_csv(table)
     b = pd.read_csv(bie, comment="#")
     wp = pd.read_csv(steady_wp, comment="#")
     ewp = pd.read_csv(evolve_wp, comment="#")
-    ewp_tol = ewp[(ewp.sweep == "tolerance") & ~ewp.reference.astype(bool)].sort_values("tol")
+    ewp_scheme = ewp.scheme if "scheme" in ewp else pd.Series("ros2", index=ewp.index)
+    ewp_tol = ewp[(ewp.sweep == "tolerance") & ~ewp.reference.astype(bool)
+                  & (ewp_scheme == "ros2")].sort_values("tol")
+    ewp_tol3 = ewp[(ewp.sweep == "tolerance") & (ewp_scheme == "ros34pw2")].sort_values("tol")
     ewp_res = ewp[(ewp.sweep == "resolution") & ~ewp.reference.astype(bool)].sort_values("N")
     tet = st[st.has_tether.astype(bool)]
     bal = 2 * tet.tether_radius ** 2 * tet.junction_tension
@@ -93,7 +129,11 @@ def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp):
            f"solution's {float(steady_fig1.velocity.iloc[0]):.2f}"
            + (f"; relative shape-change rate {ev['shape_rate']:.2f} per unit time"
               if "shape_rate" in ev else "") + ")")
-        + "; the long approach to rest is the subject of docs/dynamics.md.",
+        + "; the long approach to rest is the subject of docs/dynamics.md (the run toward "
+        "rest is the resumable rule `evolve_fig1_rest`)."
+        + (f"  Time integrator: {json.loads(ev['settings']).get('scheme', 'ros2')}."
+           if "settings" in ev else "")
+        + stability_sentence(stability, ev["delta"], ev["bo"]),
         "",
         "## Fig. 2: stationary shapes at fixed excess area as Bo grows",
         "",
@@ -163,8 +203,11 @@ def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp):
         f"R0) as the tolerance goes from {ewp_tol.tol.max():.0e} to {ewp_tol.tol.min():.0e} "
         f"({ewp_tol.steps.min()} to {ewp_tol.steps.max()} steps); spectral in the grid: "
         f"{ewp_res.shape_error.max():.0e} at N = {ewp_res.N.min()} to "
-        f"{ewp_res.shape_error.min():.0e} at N = {ewp_res.N.max()} | "
-        "`benchmarks/evolve_work_precision.csv` |",
+        f"{ewp_res.shape_error.min():.0e} at N = {ewp_res.N.max()}"
+        + (f"; the third-order ROS34PW2 at the same tolerances: "
+           f"{ewp_tol3.shape_error.max():.0e} to {ewp_tol3.shape_error.min():.0e} in "
+           f"{ewp_tol3.steps.min()} to {ewp_tol3.steps.max()} steps" if len(ewp_tol3) else "")
+        + " | `benchmarks/evolve_work_precision.csv` |",
         f"| (cost) | a stationary state from its neighbour in {wp304.seconds:.1f} s (one core) "
         f"at (0.93, 304) with U, r, L to "
         f"{max(wp304.err_velocity, wp304.err_tether_radius, wp304.err_tether_length):.0e}; "
@@ -178,4 +221,10 @@ def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp):
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    args = sys.argv[1:]
+    stability = None
+    if "--stability" in args:
+        i = args.index("--stability")
+        stability = args[i + 1]
+        del args[i:i + 2]
+    main(*args, stability=stability)

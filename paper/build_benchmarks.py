@@ -1,14 +1,18 @@
 """Build paper/benchmarks.md: speed against error and the hard cases, from generated files.
 
 The companion of paper/reproduction.md for the `benchmarks` target: the three
-work-precision studies (boundary integrals, stationary solver, time stepper) summarised
-from their CSVs, the hard-case table included verbatim, the Fig. 1 diagnosis, and (if
-given) the long-time comparison of studies/long_time_comparison.py verbatim.  Every
-number is read from a file; nothing is typed by hand.  Usage:
+work-precision studies (boundary integrals, stationary solver, time stepper with both
+schemes) summarised from their CSVs, the side-by-side Fig. 1 timing of the two schemes,
+the hard-case table included verbatim, the Fig. 1 diagnosis, and (if given) the long-time
+comparison of studies/long_time_comparison.py and the table of the linear stability study
+(studies/stability_spectra.py) verbatim.  Every number is read from a file; nothing is
+typed by hand.  Usage:
 
     python paper/build_benchmarks.py OUT.md BIE.csv STEADY_WP.csv EVOLVE_WP.csv HARD.md
-        DIAGNOSIS.json [LONG_TIME.md]
+        DIAGNOSIS.json [--long-time LONG_TIME.md] [--stability SPECTRA.md]
+        [--schemes FIG1_SCHEMES.md]
 """
+import argparse
 import json
 import sys
 
@@ -17,7 +21,8 @@ import pandas as pd
 from tether.atomic import atomic_output
 
 
-def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis, long_time_md=None):
+def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis, long_time_md=None,
+         stability_md=None, schemes_md=None):
     b = pd.read_csv(bie, comment="#")
     s = pd.read_csv(steady_wp, comment="#")
     e = pd.read_csv(evolve_wp, comment="#")
@@ -41,11 +46,15 @@ def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis, long_time_md=None):
                      f"R2, tensions {max(r.max_err, 1e-16):.0e}, residual {r.residual:.0e} | "
                      f"{r.seconds:.1f} s from the neighbour, {int(r.nodes)} nodes | "
                      "`figures/steady_work_precision.pdf` |")
-    tol = e[(e.sweep == "tolerance") & ~e.reference.astype(bool)].sort_values("tol")
-    for _, r in tol.iloc[[0, len(tol) // 2, -1]].iterrows():
-        lines.append(f"| time stepper, tol {r.tol:.0e}, to T = {r.t_end:g} | shape "
-                     f"{r.shape_error:.0e} R0, U {r.velocity_error:.0e} | {int(r.steps)} steps, "
-                     f"{r.seconds:.0f} s | `figures/evolve_work_precision.pdf` |")
+    scheme = e.scheme if "scheme" in e else pd.Series("ros2", index=e.index)
+    for name in dict.fromkeys(scheme):
+        tol = e[(e.sweep == "tolerance") & ~e.reference.astype(bool)
+                & (scheme == name)].sort_values("tol")
+        for _, r in tol.iloc[[0, len(tol) // 2, -1]].iterrows():
+            lines.append(f"| time stepper ({name}), tol {r.tol:.0e}, to T = {r.t_end:g} | "
+                         f"shape {r.shape_error:.0e} R0, U {r.velocity_error:.0e} | "
+                         f"{int(r.steps)} steps, {r.seconds:.1f} s | "
+                         "`figures/evolve_work_precision.pdf` |")
     c = d["continued"]
     st = d["steady_attrs"]
     lines += ["", "## The Fig. 1 run and the stationary state", "",
@@ -61,10 +70,20 @@ def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis, long_time_md=None):
               "equations (co-moving velocity "
               + ", ".join(f"{x['comoving']:.0e} at N = {x['N']}" for x in
                           d["steady_on_evolve_grid"]) + ").", ""]
+    if schemes_md:
+        lines += ["## The Fig. 1 run with the two time integrators", ""]
+        lines += open(schemes_md).read().splitlines()
+        lines += [""]
     if long_time_md:
         lines += ["## Long-time limit against the stationary solver", ""]
         lines += open(long_time_md).read().splitlines()
         lines += [""]
+    if stability_md:
+        lines += ["## Linear stability of the stationary states", ""]
+        text = open(stability_md).read().split("\n\n")
+        lines += "\n\n".join(text[:2]).splitlines()     # the caption and the main table
+        lines += ["", "The rest of the study (gauges, whole Jacobian, the time stepper's "
+                  "response, quadrature): `benchmarks/stability_spectra.md`.", ""]
     lines += ["## Hard cases", ""]
     lines += open(hard_md).read().splitlines()
     with atomic_output(out) as tmp, open(tmp, "w") as f:
@@ -72,4 +91,10 @@ def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis, long_time_md=None):
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    for name in ("out", "bie", "steady_wp", "evolve_wp", "hard_md", "diagnosis"):
+        ap.add_argument(name)
+    ap.add_argument("--long-time", dest="long_time_md")
+    ap.add_argument("--stability", dest="stability_md")
+    ap.add_argument("--schemes", dest="schemes_md")
+    sys.exit(main(**vars(ap.parse_args())))

@@ -9,6 +9,8 @@ rule benchmarks:
         f"{OUT}/figures/steady_work_precision.pdf",
         f"{OUT}/figures/evolve_work_precision.pdf",
         f"{OUT}/benchmarks/blas_threads.csv",
+        f"{OUT}/benchmarks/fig1_schemes.json",
+        f"{OUT}/benchmarks/step_profile.json",
         f"{OUT}/figures/continuation_reach.pdf",
         f"{OUT}/tables/hard_cases.md",
         f"{OUT}/paper/benchmarks.md",
@@ -126,6 +128,44 @@ rule blas_threads:
         ENV
     shell:
         "python benchmarks/blas_threads.py --out {output} 2> {log}"
+
+
+rule fig1_schemes:
+    """The Fig. 1 run to t = 1 with ros2 and with ros34pw2, in turn, a busy process on the
+    other core (the condition of a workflow job); it asks for both cores so that no other
+    job runs beside it."""
+    output:
+        json=f"{OUT}/benchmarks/fig1_schemes.json",
+        md=f"{OUT}/benchmarks/fig1_schemes.md",
+    params:
+        runs=f"{OUT}/benchmarks/fig1_schemes_runs",
+    log:
+        f"{LOGS}/fig1_schemes.log",
+    benchmark:
+        f"{RUNTIME}/fig1_schemes.tsv"
+    threads: 2
+    resources:
+        runtime=60,
+    conda:
+        ENV
+    shell:
+        "python benchmarks/fig1_schemes.py --busy --out {output.json} --md {output.md} "
+        "--workdir {params.runs} 2> {log}"
+
+
+rule step_profile:
+    """The cost of one time step, piece by piece, on the t = 0.7 shape of the Fig. 1 run."""
+    input:
+        f"{OUT}/evolve/fig1.h5",
+    output:
+        f"{OUT}/benchmarks/step_profile.json",
+    log:
+        f"{LOGS}/step_profile.log",
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python benchmarks/step_profile.py --evolve {input} --out {output} 2> {log}"
 
 
 rule reach:

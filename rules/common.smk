@@ -54,3 +54,8 @@ def seed_of(wildcards):
     i = bos.index(wildcards.bo)
     return [] if i == 0 else [state(wildcards.delta, bos[i - 1])]
 
+
+
+# the stability study's result (rule stability_spectra, target studies, about two hours):
+# Fig. 1 and the write-up quote it when it is there, without making it an input
+STABILITY_JSON = f"{OUT}/benchmarks/stability_spectra.json"

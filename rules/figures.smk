@@ -73,10 +73,15 @@ rule fig1_dynamics:
     output:
         pdf=f"{OUT}/figures/fig1_dynamics.pdf",
         png=f"{OUT}/figures/fig1_dynamics.png",
+    params:
+        # the stability study's committed result (target studies, about an hour): read if
+        # present, not an input, so that the default run does not recompute it
+        stability=lambda wildcards: f"--stability {STABILITY_JSON}"
+        if os.path.exists(STABILITY_JSON) else "",
     log:
         f"{LOGS}/fig1_dynamics.log",
     conda:
         ENV
     shell:
         "python figures/fig1_dynamics.py {output.pdf} {output.png} {input.evolve} "
-        "{input.steady} 2> {log}"
+        "{input.steady} {params.stability} 2> {log}"

@@ -13,13 +13,18 @@ rule paper:
         figures=expand(f"{OUT}/figures/{{name}}.png", name=FIGURES),
     output:
         f"{OUT}/paper/reproduction.md",
+    params:
+        # the stability study's committed result, read if present (as for Fig. 1)
+        stability=lambda wildcards: f"--stability {STABILITY_JSON}"
+        if os.path.exists(STABILITY_JSON) else "",
     log:
         f"{LOGS}/paper.log",
     conda:
         ENV
     shell:
         "python paper/build.py {output} {input.fit} {input.table} "
-        "{input.bie} {input.steady_wp} {input.evolve} {input.evolve_wp} 2> {log}"
+        "{input.bie} {input.steady_wp} {input.evolve} {input.evolve_wp} {params.stability} "
+        "2> {log}"
 
 
 rule paper_benchmarks:
@@ -31,12 +36,17 @@ rule paper_benchmarks:
         hard=f"{OUT}/tables/hard_cases.md",
         diagnosis=f"{OUT}/benchmarks/fig1_diagnosis.json",
         long_time=[f"{OUT}/benchmarks/long_time_comparison.md"] if LONG_TIME else [],
+        stability=f"{OUT}/benchmarks/stability_spectra.md",
+        schemes=f"{OUT}/benchmarks/fig1_schemes.md",
     output:
         f"{OUT}/paper/benchmarks.md",
+    params:
+        long_time=f"--long-time {OUT}/benchmarks/long_time_comparison.md" if LONG_TIME else "",
     log:
         f"{LOGS}/paper_benchmarks.log",
     conda:
         ENV
     shell:
         "python paper/build_benchmarks.py {output} {input.bie} {input.steady_wp} "
-        "{input.evolve_wp} {input.hard} {input.diagnosis} {input.long_time} 2> {log}"
+        "{input.evolve_wp} {input.hard} {input.diagnosis} {params.long_time} "
+        "--stability {input.stability} --schemes {input.schemes} 2> {log}"

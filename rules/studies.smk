@@ -8,6 +8,8 @@ rule studies:
         f"{OUT}/benchmarks/fig1_diagnosis.json",
         f"{OUT}/benchmarks/slow_manifold_step.json",
         f"{OUT}/benchmarks/exact_jacobian_probe.json",
+        f"{OUT}/benchmarks/frozen_jacobian_modes.json",
+        f"{OUT}/benchmarks/stepper_variants.json",
         [f"{OUT}/benchmarks/long_time_comparison.json", f"{OUT}/figures/long_time.pdf"]
         if LONG_TIME else [],
         f"{OUT}/figures/stability_spectra.pdf",
@@ -77,6 +79,40 @@ rule slow_manifold_step:
     shell:
         "python studies/slow_manifold_step.py --evolve {input} --kernel-derivative "
         "--out {output} 2> {log}"
+
+
+rule frozen_jacobian_modes:
+    """The positive real eigenvalues of the frozen-kernel W at the Fig. 1 snapshots, the
+    exact Jacobian's rate along them, the steps at which they make a stage matrix singular."""
+    input:
+        f"{OUT}/evolve/fig1.h5",
+    output:
+        f"{OUT}/benchmarks/frozen_jacobian_modes.json",
+    log:
+        f"{LOGS}/frozen_jacobian_modes.log",
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python studies/frozen_jacobian_modes.py --evolve {input} --out {output} 2> {log}"
+
+
+rule stepper_variants:
+    """ROS34PW2 with W's positive modes left alone, reflected, made stable or exact, on
+    windows of the Fig. 1 run."""
+    input:
+        f"{OUT}/evolve/fig1.h5",
+    output:
+        f"{OUT}/benchmarks/stepper_variants.json",
+    log:
+        f"{LOGS}/stepper_variants.log",
+    benchmark:
+        f"{RUNTIME}/stepper_variants.tsv"
+    threads: 1
+    conda:
+        ENV
+    shell:
+        "python studies/stepper_variants.py --evolve {input} --out {output} 2> {log}"
 
 
 rule exact_jacobian_probe:

@@ -2,8 +2,8 @@
 #
 #   snakemake --cores 2 stability_spectra
 #
-# The spectrum at (0.97, 490) on N = 1408 takes ~25 minutes of one free core (1408
-# single-layer assemblies), the whole study about an hour; each spectrum is kept under
+# The spectrum at (0.97, 490) on N = 1408 takes ~40 CPU-minutes (1408 single-layer
+# assemblies), the whole study about two hours; each spectrum is kept under
 # benchmarks/stability_spectra_parts/ of the run directory as soon as it is done, so an
 # interrupted run resumes there (the parts are not rule outputs: a forced rerun keeps them).
 

@@ -105,6 +105,9 @@ CASES = (
     + _numbers(EVOLVE, "--max-grid", ["8", "-1", "5000", "x"], ("--max-grid", "[16, 4096]"))
     + _numbers(EVOLVE, "--dt-max", NON_FINITE + ["0", "-1e-3", "2"], ("--dt-max", "(0, 1]"))
     + _numbers(EVOLVE, "--filter-order", ["-1", "101", "16.5"], ("--filter-order", "[0, 100]"))
+    + _numbers(EVOLVE, "--scheme", ["ros3", "ROS2", "", "rk4"], ("--scheme", "ros2", "ros34pw2"))
+    + _numbers(EVOLVE, "--deflate-every", ["-1", "2000000000", "2.5", "x"],
+               ("--deflate-every", "[0, 1000000000]"))
     + _numbers(EVOLVE, "--max-steps", ["0", "-5", "2000000000", "x"],
                ("--max-steps", "[1, 1000000000]"))
     + _numbers(EVOLVE, "--max-wall", NON_FINITE + ["0", "-1", "1e10"],

@@ -146,3 +146,52 @@ def test_kernel_derivative_along_directions_is_the_product(prolate):
     for j in range(3):
         size = np.max(np.abs(D[:, j]))
         assert np.max(np.abs(KD[:, j] - K @ D[:, j])) < 1e-4 * scale * size, j
+
+
+def test_corrected_stage_solve_is_the_w_method_of_the_corrected_w(prolate):
+    # stage_solve with a deflation (U, Wl) solves (I - c W') k = v for W' = W + U Wl^T,
+    # whatever U and Wl are (Sherman-Morrison-Woodbury on the LU of I - c W)
+    B, r, z, _, _ = prolate
+    N = B.N
+    fr = Frame(B, r, z, 50.0, 0.0)
+    W = fr.frozen_jacobian()
+    rng = np.random.default_rng(3)
+    U, Wl = 300.0 * rng.standard_normal((2 * N, 2)), rng.standard_normal((2 * N, 2)) / N
+    v = rng.standard_normal(2 * N)
+    c = 2e-3
+    k0 = fr.stage_solve(c, v)
+    assert np.allclose((np.eye(2 * N) - c * W) @ k0, v, rtol=0, atol=1e-9 * np.abs(v).max())
+    fr.deflation = (U, Wl)
+    k = fr.stage_solve(c, v)
+    assert np.allclose((np.eye(2 * N) - c * (W + U @ Wl.T)) @ k, v, rtol=0,
+                       atol=1e-9 * np.abs(v).max())
+
+
+def test_mode_correction_is_the_exact_jacobian_minus_w(prolate):
+    # (J - W) V against the whole exact Jacobian of tether.evolve.stability
+    from tether.evolve.stability import linearise
+    B, r, z, _, _ = prolate
+    lin = linearise(B, r, z, 50.0, full=True)
+    fr = lin.frame
+    V = np.random.default_rng(5).standard_normal((2 * B.N, 2))
+    corr = fr.mode_correction(V)
+    ref = (lin.J - lin.W) @ V
+    assert np.max(np.abs(corr - ref)) <= 1e-5 * np.max(np.abs(ref))
+
+
+def test_positive_modes_are_eigenpairs_of_w(prolate):
+    B, r, z, _, _ = prolate
+    fr = Frame(B, r, z, 50.0, 0.0)
+    W = fr.frozen_jacobian()
+    # the rightmost real eigenvalue (0.84 here; the next ones are the neutral modes of
+    # translation, area and volume, near-degenerate, so only this one is well conditioned)
+    lam, V, Wl = fr.positive_modes(lam_min=-np.inf, count=1)
+    scale = np.abs(W).max()
+    assert lam[0] > 0.1
+    assert np.allclose(W @ V, V * lam, rtol=0, atol=1e-9 * scale)
+    assert np.allclose(Wl.T @ W, lam[:, None] * Wl.T, rtol=0,
+                       atol=1e-9 * scale * np.abs(Wl).max())
+    assert (Wl.T @ V)[0, 0] == pytest.approx(1.0, abs=1e-12)
+    # the frozen W keeps div_s u = 0: its range is divergence-free at the grid nodes
+    assert np.max(np.abs(fr.Div @ W)) <= 1e-8 * scale
+    assert fr.positive_modes(lam_min=1e12) is None

@@ -23,9 +23,11 @@ from helpers import observed_order
 
 
 # ---------------------------------------------------------------------------- exact checks
-def test_sphere_settles_like_a_rigid_sphere_without_deforming():
+@pytest.mark.parametrize("scheme", ["ros2", "ros34pw2"])
+def test_sphere_settles_like_a_rigid_sphere_without_deforming(scheme):
     bo = 10.0
-    s = EvolveSettings(N=32, gauge="mean", remesh=False, adapt_N=False, dt0=1e-3, tol=1e-8)
+    s = EvolveSettings(N=32, gauge="mean", remesh=False, adapt_N=False, dt0=1e-3, tol=1e-8,
+                       scheme=scheme)
     rec, ev = evolve(0.0, bo, "sphere", t_end=0.05, settings=s, snapshot_times=[])
     U = np.array(rec.history["velocity"])
     assert np.max(np.abs(U / (-2.0 * bo / 9.0) - 1.0)) < 1e-10
@@ -94,6 +96,23 @@ def test_temporal_order_of_ros2_is_two():
     p = observed_order(hs, err)
     assert 1.85 < p < 2.2, (p, err)
     assert err[-1] < 1e-6
+
+
+def test_temporal_order_of_ros34pw2_is_three():
+    # the same problem (deflation off: with it W changes every deflate_every steps, which
+    # keeps the order but makes the error constant depend on the step count)
+    t_end = 4e-3
+    finals = {}
+    for m in (8, 16, 32, 128):
+        s = EvolveSettings(N=48, fixed_dt=t_end / m, remesh=False, adapt_N=False,
+                           scheme="ros34pw2", deflate_every=0)
+        rec, ev = evolve(0.93, 50.0, "prolate", t_end=t_end, settings=s, snapshot_times=[])
+        finals[m] = np.concatenate([ev.state.r, ev.state.z + ev.state.z_offset])
+    hs = np.array([t_end / m for m in (8, 16, 32)])
+    err = np.array([np.max(np.abs(finals[m] - finals[128])) for m in (8, 16, 32)])
+    p = observed_order(hs, err)
+    assert 2.7 < p < 3.4, (p, err)
+    assert err[-1] < 1e-7
 
 
 # ---------------------------------------------------------------------------- long checks
@@ -199,3 +218,27 @@ def test_cli_output_and_resume(tmp_path):
     assert b["complete"]
     assert abs(b["velocity"] - a["velocity"]) < 1e-9 * abs(a["velocity"])
     assert abs(b["final_time"] - a["final_time"]) < 1e-12
+
+
+def test_cli_ros34pw2_resume(tmp_path, capsys):
+    # ros34pw2 is chosen on the command line and kept by --resume; the positive modes of
+    # W are recomputed after a resume (they are not checkpointed), so the resumed run agrees
+    # with the uninterrupted one to the step tolerance, not bit for bit
+    common = ["evolve", "--delta", "0.93", "--bo", "100", "--t-end", "0.01", "--grid", "48",
+              "--quiet", "--snapshots", "0,0.01", "--scheme", "ros34pw2"]
+    full = tmp_path / "full.h5"
+    assert main(common + ["--out", str(full)]) == 0
+    a = read_attrs(full)
+    settings = json.loads(a["settings"])
+    assert settings["scheme"] == "ros34pw2" and settings["deflate_every"] == -1
+    part = tmp_path / "part.h5"
+    assert main(common + ["--out", str(part), "--max-steps", "3"]) == 4
+    other = ["--scheme" if x == "--scheme" else ("ros2" if x == "ros34pw2" else x)
+             for x in common]
+    capsys.readouterr()
+    assert main(other + ["--out", str(part), "--resume"]) == 2
+    assert "--scheme" in capsys.readouterr().err
+    assert main(common + ["--out", str(part), "--resume"]) == 0
+    b = read_attrs(part)
+    assert b["complete"] and b["steps"] == a["steps"]
+    assert abs(b["velocity"] / a["velocity"] - 1.0) < 1e-7

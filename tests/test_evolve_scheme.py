@@ -1,9 +1,9 @@
-"""The ROS2 scheme and the step-size control of the time stepper, on scalar problems."""
+"""The ROS2 and ROS34PW2 schemes and the step-size control of the time stepper, on scalar problems."""
 import numpy as np
 import pytest
 
 from tether.evolve import control
-from tether.evolve.scheme import ROS2
+from tether.evolve.scheme import ROS2, ROS34PW2, SCHEMES
 
 from helpers import observed_order
 
@@ -67,3 +67,93 @@ def test_step_cap_tightens_and_relaxes():
     cap.tighten(1e-3)
     assert cap.apply(1.0) == pytest.approx(0.7e-3)
     assert cap.apply(1.0) == pytest.approx(0.7e-3 * 1.02)
+
+
+# -- ROS34PW2: the third-order W-method
+
+
+def _w_step(scheme, W, f, x, h):
+    return scheme.step(lambda v: v / (1.0 - scheme.gamma * h * W), f, x, h, f(x))
+
+
+def _untransformed_step(scheme, W, f, x, h):
+    """The method as its tableau is written (module docstring of tether.evolve.scheme),
+    for a scalar problem: (1 - g h W) k_i = h f(x + sum a_ij k_j) + h W sum gamma_ij k_j."""
+    A, G, b, bh = scheme.A, scheme.Gamma, scheme.b, scheme.b_hat
+    k = []
+    for i in range(scheme.stages):
+        xi = x + sum(A[i, j] * k[j] for j in range(i))
+        rhs = h * f(xi) + h * W * sum(G[i, j] * k[j] for j in range(i))
+        k.append(rhs / (1.0 - scheme.gamma * h * W))
+    k = np.array(k)
+    return x + b @ k, (b - bh) @ k
+
+
+def test_ros34pw2_transformed_step_is_the_tableau():
+    for W, h in ((-2.0, 0.1), (0.0, 0.05), (-50.0, 0.3), (3.0, 0.01)):
+        x1, e = _w_step(ROS34PW2, W, lambda y: -y * y, 1.0, h)
+        x1_ref, e_ref = _untransformed_step(ROS34PW2, W, lambda y: -y * y, 1.0, h)
+        assert x1 == pytest.approx(x1_ref, rel=1e-13)
+        assert e == pytest.approx(e_ref, rel=1e-10, abs=1e-16)
+
+
+def test_ros34pw2_is_stiffly_accurate_and_l_stable():
+    S = ROS34PW2
+    # stiffly accurate: b is the last row of A + Gamma
+    assert np.allclose(S.b, S.A[-1] + S.Gamma[-1], atol=1e-14)
+    assert S.b.sum() == pytest.approx(1.0, abs=1e-14)
+    assert S.b_hat.sum() == pytest.approx(1.0, abs=1e-14)
+    for lam in (-1e8, -1e12):
+        x1, _ = _w_step(S, lam, lambda x: lam * x, 1.0, 1.0)
+        assert abs(x1) < 1e-6
+    # A-stable on the negative axis: |R(z)| <= 1
+    for z in -np.logspace(-3, 6, 200):
+        x1, _ = _w_step(S, z, lambda x: z * x, 1.0, 1.0)
+        assert abs(x1) <= 1.0 + 1e-12
+
+
+@pytest.mark.parametrize("W", [0.0, -1.0, -10.0, "exact"])
+def test_ros34pw2_is_third_order_for_any_w(W):
+    # x' = -x^2, x(0) = 1 to t = 1 (measured 3.01, 3.00, 2.95, 3.00 on the last halving)
+    errs, hs = [], []
+    for m in (40, 80, 160, 320):
+        h, x = 1.0 / m, 1.0
+        for _ in range(m):
+            x, _ = _w_step(ROS34PW2, -2.0 * x if W == "exact" else W, lambda y: -y * y, x, h)
+        hs.append(h)
+        errs.append(abs(x - 0.5))
+    p = observed_order(hs[-2:], errs[-2:])
+    assert 2.85 < p < 3.15, (p, errs)
+
+
+def test_ros34pw2_estimate_is_third_order():
+    # e = x - x_hat of the embedded second-order solution: O(h^3)
+    hs = np.array([0.04, 0.02, 0.01])
+    es = [abs(_w_step(ROS34PW2, -2.0, lambda y: -y * y, 1.0, h)[1]) for h in hs]
+    p = observed_order(hs, es)
+    assert 2.8 < p < 3.2, (p, es)
+
+
+def test_scheme_names_of_the_command_line():
+    from tether.cli.evolve import DEFAULT_SCHEME, SCHEME_NAMES
+    assert sorted(SCHEME_NAMES) == sorted(SCHEMES)
+    assert DEFAULT_SCHEME in SCHEMES
+    assert SCHEMES["ros2"] is ROS2
+
+
+def test_controller_exponent_follows_the_estimate():
+    # an estimate of order 3 changes the step by err^(-1/3)
+    assert control.next_step(1.0, 0.125, -1.0 / 3.0) == pytest.approx(0.9 * 2.0)
+    assert control.retry_factor(8.0, -1.0 / 3.0) == pytest.approx(0.45)
+
+
+def test_trend_guard_fires_on_slow_growth_only():
+    tail_max = 1e-8
+    slow = [1e-9 * 1.1 ** k for k in range(10)]            # x 2.36 over 10 steps
+    assert not control.guard_fires(slow[-1], slow[-2], tail_max)   # the per-step guard is blind
+    assert control.trend_fires(slow, 10, tail_max)
+    assert not control.trend_fires(slow[:9], 10, tail_max)         # too few steps yet
+    flat = [2e-9 * (1 + 0.3 * (-1) ** k) for k in range(10)]       # noise, no trend
+    assert not control.trend_fires(flat, 10, tail_max)
+    tiny = [1e-12 * 1.2 ** k for k in range(10)]                   # far below tail_max
+    assert not control.trend_fires(tiny, 10, tail_max)

@@ -49,6 +49,9 @@ GRID_MIN, GRID_MAX = 16, 4096
 FILTER_ORDER_MAX = 100
 #: --max-wall and --checkpoint-seconds in (0, 1e9] s, --max-steps in [1, 1e9]: guards
 SECONDS_MAX, STEPS_MAX = 1e9, 10 ** 9
+#: --scheme: the names of tether.evolve.scheme.SCHEMES (spelled here so that the parser
+#: needs no numpy; tests/test_cli_evolve.py checks they agree)
+SCHEME_NAMES, DEFAULT_SCHEME = ("ros2", "ros34pw2"), "ros2"
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -111,6 +114,16 @@ def add_parser(subparsers):
                    "after each remeshing (default 36: removes the top ~10 %% of the modes; "
                    "16 damps from ~0.6 N and keeps steps of 1e-3 stable at the rear pole of "
                    "the Fig. 1 tether; 0: no filter; at most 100)")
+    p.add_argument("--scheme", choices=SCHEME_NAMES, default=None,
+                   help="time integrator: ros2 (second order, 2 stages; the default) or "
+                   "ros34pw2 (third order, 4 stages: far fewer steps at the same "
+                   "tolerance, see BENCHMARKS.md section 4g); with --resume, the checkpoint's")
+    p.add_argument("--deflate-every", type=int_in("--deflate-every", 0, STEPS_MAX),
+                   default=None,
+                   help="steps between recomputations of the frozen-kernel Jacobian's "
+                   "positive real modes, on which the stage matrix uses the exact "
+                   "Jacobian's rate instead, made a decay (docs/dynamics.md), in [0, 1e9]; "
+                   "0: never; default: the scheme's (ros2 0, ros34pw2 10)")
     p.add_argument("--max-steps", type=int_in("--max-steps", 1, STEPS_MAX), default=1000000,
                    help="step cap, in [1, 1e9] (default 1e6)")
     p.add_argument("--max-wall", type=real_in("--max-wall", 0.0, SECONDS_MAX, low_open=True),
@@ -204,6 +217,8 @@ def run(args):
                 if not (a == b)]
         if record.initial != initial:
             mism.append("--initial")
+        if args.scheme is not None and args.scheme != record.settings.scheme:
+            mism.append("--scheme")
         if mism:
             raise ValueError(f"--resume: the checkpoint {source} was made with different "
                              f"{', '.join(mism)}; remove it or drop --resume")
@@ -218,7 +233,10 @@ def run(args):
         settings = EvolveSettings(N=args.grid, N_max=args.max_grid, tol=args.tol,
                                   stat_tol=args.stat_tol, stat_rate=args.stat_rate,
                                   max_steps=args.max_steps,
-                                  max_wall=args.max_wall, filter_order=args.filter_order)
+                                  max_wall=args.max_wall, filter_order=args.filter_order,
+                                  scheme=args.scheme or DEFAULT_SCHEME,
+                                  deflate_every=-1 if args.deflate_every is None
+                                  else args.deflate_every)
         if args.dt_max is not None:
             settings = replace(settings, dt_max=args.dt_max)
         try:

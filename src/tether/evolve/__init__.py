@@ -8,7 +8,7 @@
 * :mod:`~tether.evolve.profiles`: a grid state as functions of arclength;
 * :mod:`~tether.evolve.settings`: settings, state, error;
 * :mod:`~tether.evolve.frame`: one shape with its operators, stage solves, diagnostics;
-* :mod:`~tether.evolve.scheme`: the ROS2 scheme;
+* :mod:`~tether.evolve.scheme`: the Rosenbrock-W schemes ROS2 and ROS34PW2;
 * :mod:`~tether.evolve.control`: step-size control;
 * :mod:`~tether.evolve.stepper`: the stepper of one vesicle;
 * :mod:`~tether.evolve.record`: history, snapshots, measurements, the run record;

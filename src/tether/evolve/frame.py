@@ -5,8 +5,8 @@ import scipy.linalg
 
 from ..bie.quadrature import differentiation_matrix, gauss_legendre
 from ..bie.single_layer import single_layer_matrix
-from .mechanics import divergence_operator, grid_single_layer, meridian, shape_terms, \
-    tension_operator
+from .mechanics import divergence_operator, divergence_shape_derivative, grid_single_layer, \
+    kernel_derivative, meridian, shape_terms, tension_operator
 from .settings import EvolveError
 
 
@@ -37,6 +37,10 @@ class Frame:
         if not np.all(np.isfinite(self.u)):
             raise EvolveError("non-finite velocity (tension solve failed)")
         self._lu = {}
+        # W-method modification (set by the stepper): a low-rank correction of W on its
+        # real positive modes, see positive_modes(), mode_correction() and stage_solve()
+        self.deflation = None
+        self._woodbury = {}
 
     def tension_system(self):
         """The matrix of the tension solve: A, or with gauge "mean" A bordered by the area
@@ -129,14 +133,81 @@ class Frame:
                             scale)}
         return self._lu[c]
 
-    def stage_solve(self, c, v):
-        """The stage velocity k of (I - c W) k = v with the tension increment solved with
-        it (the saddle-point system of :mod:`tether.evolve.stepper`)."""
+    def _saddle_solve(self, c, v):
         lu, scale = self.stage_lu(c)
         N = self.B.N
-        rhs = np.zeros(len(scale))
+        rhs = np.zeros((len(scale),) + v.shape[1:])
         rhs[:2 * N] = v
+        scale = scale.reshape((-1,) + (1,) * (v.ndim - 1))
         return scipy.linalg.lu_solve(lu, rhs * scale, check_finite=False)[:2 * N]
+
+    def stage_solve(self, c, v):
+        """The stage velocity k of (I - c W) k = v with the tension increment solved with
+        it (the saddle-point system of :mod:`tether.evolve.stepper`).
+
+        With ``deflation`` = (U, Wl) set, W is replaced by W' = W + U Wl^T, solved by the
+        Sherman-Morrison-Woodbury formula on the LU of I - c W (exact for any U, Wl; the
+        stepper sets U = (J - W) V, the exact Jacobian's correction on W's positive
+        modes V, see :meth:`mode_correction`).  A W-method keeps its order for any W, so
+        a correction computed a few steps earlier is still a valid one."""
+        k = self._saddle_solve(c, v)
+        if self.deflation is None:
+            return k
+        U, Wl = self.deflation
+        if c not in self._woodbury:
+            AU = self._saddle_solve(c, -c * U)
+            cap = np.eye(U.shape[1]) + Wl.T @ AU
+            self._woodbury = {c: (AU, np.linalg.inv(cap))}
+        AU, cap_inv = self._woodbury[c]
+        return k - AU @ (cap_inv @ (Wl.T @ k))
+
+    def mode_correction(self, V):
+        """(J - W) V (2N, m): what the exact Jacobian of the grid velocity adds to the
+        frozen-kernel W along the directions V, J = W + P K - S T A^-1 D_u
+        (docs/stability.md): the kernel's geometric derivative K V by m single-layer
+        assemblies, the divergence's shape derivative D_u analytically."""
+        B = self.B
+        KV = kernel_derivative(B, self.r, self.z, self.Df, directions=V)
+        Du = divergence_shape_derivative(B, self.r, self.z, self.u)
+        rhs = np.hstack([self.Div @ KV, Du @ V])
+        if self.gauge == "mean":
+            N = B.N
+            mu = np.linalg.solve(self.tension_system(),
+                                 np.vstack([rhs, np.zeros((1, rhs.shape[1]))]))[:N]
+        else:
+            mu = np.linalg.solve(self.A, rhs)
+        m = V.shape[1]
+        return KV - self.SgT @ mu[:, :m] - self.SgT @ mu[:, m:]
+
+    def frozen_jacobian(self):
+        """W = P Z (2N, 2N): the W-method's Jacobian as a matrix, Z projected on the
+        velocities that keep div_s u = 0 at this shape (P = I - S T A^-1 Div)."""
+        Z, DZ = self.jacobian()
+        if self.gauge == "mean":
+            N = self.B.N
+            rhs = np.vstack([DZ, np.zeros((1, DZ.shape[1]))])
+            mu = np.linalg.solve(self.tension_system(), rhs)[:N]
+        else:
+            mu = np.linalg.solve(self.A, DZ)
+        return Z - self.SgT @ mu
+
+    def positive_modes(self, lam_min=10.0, count=4):
+        """The real eigenvalues of W above ``lam_min`` (at most ``count``, largest first)
+        with right and left eigenvectors (Wl^T V = I): (lam, V, Wl), or None.
+
+        On a thin tether the frozen-kernel W has a large spurious positive eigenvalue at
+        the rear pole (~1.2e3 on the Fig. 1 tether, against ~24 for the exact Jacobian;
+        docs/dynamics.md), which makes I - gamma h W singular at h = 1 / (gamma lam)."""
+        lam, vl, vr = scipy.linalg.eig(self.frozen_jacobian(), left=True, right=True)
+        real = np.abs(lam.imag) <= 1e-8 * np.maximum(np.abs(lam.real), 1.0)
+        pick = np.nonzero(real & (lam.real > lam_min))[0]
+        pick = pick[np.argsort(-lam.real[pick])][:count]
+        if len(pick) == 0:
+            return None
+        V = vr[:, pick].real
+        Wl = vl[:, pick].real
+        Wl = Wl / np.sum(Wl * V, axis=0)          # w_k . v_k = 1 for each mode
+        return lam.real[pick], V, Wl
 
 
 

@@ -97,6 +97,23 @@ def divergence_operator(B, r, terms):
     return np.hstack([Dr, Dz])
 
 
+def divergence_shape_derivative(B, r, z, u):
+    """D_u = d(Div(X) u)/dX (N, 2N) at fixed grid velocity u, analytic.
+
+    Div(X) u = (r_th / g^2) (u_r)_th + u_r / r + (z_th / g^2) (u_z)_th
+    (:func:`divergence_operator`)."""
+    N = B.N
+    r1, z1 = B.Ds[1] @ r, B.Dc[1] @ z
+    g2 = r1 * r1 + z1 * z1
+    p, q = B.Ds[1] @ u[:N], B.Dc[1] @ u[N:]
+    s = (r1 * p + z1 * q) / (g2 * g2)
+    c_r1 = p / g2 - 2.0 * r1 * s
+    c_z1 = q / g2 - 2.0 * z1 * s
+    Dr = c_r1[:, None] * B.Ds[1] + np.diag(-u[:N] / (r * r))
+    Dz = c_z1[:, None] * B.Dc[1]
+    return np.hstack([Dr, Dz])
+
+
 def meridian(B, r, z):
     """The panel meridian (GL nodes) of grid values r, z."""
     P, n = B.P, B.n

@@ -36,6 +36,15 @@ class EvolveSettings:
     gauge: str = "none"         # "mean": fix Int gamma dA = 0 (only for an exact sphere)
     validate_every: int = 10    # self-intersection check every so many steps
     filter_order: int = 36      # exponential filter on r, z after remeshing (0: none)
+    scheme: str = "ros2"        # time integrator: "ros2" or "ros34pw2" (tether.evolve.scheme)
+    deflate_every: int = -1     # > 0: change W on its positive real modes (eigenvalues
+    #                             above deflate_min, as deflate says), recomputed every so
+    #                             many steps and at every change of N
+    #                             (Frame.positive_modes); 0: never; -1: the scheme's
+    #                             default (ros2 0, ros34pw2 10)
+    deflate_min: float = 10.0
+    deflate: str = "stable"     # lam -> -|w . J v| ("stable"), -lam ("reflect"), or W = J
+    #                             along the modes ("exact"); Evolver._deflation
 
 
 

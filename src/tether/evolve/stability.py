@@ -60,6 +60,7 @@ import scipy.linalg
 from ..steady.files import read_state
 from . import mechanics, remesh, spectral
 from .frame import Frame, gl_weights
+from .mechanics import divergence_shape_derivative  # noqa: F401 (part of this module's API)
 from .initial import initial_state
 from .settings import EvolveSettings
 
@@ -69,23 +70,6 @@ class StabilityError(ValueError):
 
 
 # ---------------------------------------------------------------------------- pieces
-def divergence_shape_derivative(B, r, z, u):
-    """D_u = d(Div(X) u)/dX (N, 2N) at fixed grid velocity u, analytic.
-
-    Div(X) u = (r_th / g^2) (u_r)_th + u_r / r + (z_th / g^2) (u_z)_th
-    (:func:`tether.evolve_spectral.divergence_operator`)."""
-    N = B.N
-    r1, z1 = B.Ds[1] @ r, B.Dc[1] @ z
-    g2 = r1 * r1 + z1 * z1
-    p, q = B.Ds[1] @ u[:N], B.Dc[1] @ u[N:]
-    s = (r1 * p + z1 * q) / (g2 * g2)
-    c_r1 = p / g2 - 2.0 * r1 * s
-    c_z1 = q / g2 - 2.0 * z1 * s
-    Dr = c_r1[:, None] * B.Ds[1] + np.diag(-u[:N] / (r * r))
-    Dz = c_z1[:, None] * B.Dc[1]
-    return np.hstack([Dr, Dz])
-
-
 def normal_derivative(B, r, z):
     """(dn_r/dX, dn_z/dX), each (N, 2N): dn = ((r_th dz_th - z_th dr_th) / g^2) tau."""
     N = B.N

@@ -15,7 +15,8 @@ Representation: :mod:`tether.evolve.spectral` (a Fourier grid in a polar paramet
 and z even; single layer through Gauss-Legendre panels of :mod:`tether.bie.single_layer`);
 one shape and its operators: :class:`tether.evolve.frame.Frame`.
 
-Time stepping: the Rosenbrock W-method ROS2 (:mod:`tether.evolve.scheme`).  W is the exact
+Time stepping: a Rosenbrock W-method (:mod:`tether.evolve.scheme`; ``settings.scheme``: ROS2,
+second order, the default, or ROS34PW2, third order).  W is the exact
 linearisation of the velocity about x_n through the force (bending, tension at fixed
 gamma_n, gravity: forward-mode differentiation of the spectral formulas,
 :mod:`tether.evolve.dual`) and the constraint, with the single-layer kernel frozen at x_n
@@ -30,6 +31,12 @@ the new positions)
 so every stage velocity is divergence-free at x_n and the tension increment mu is solved
 with it.  Step sizes come from the error estimate's component normal to the surface
 (:mod:`tether.evolve.control`).
+
+With ``deflate_every`` > 0 (ROS34PW2's default: 10) the stage matrix is that of W with its
+real eigenvalues lam above ``deflate_min`` replaced by -|w . J v|, the exact Jacobian's
+rate along each mode made a decay (``deflate = "stable"``, the default): on a thin tether
+the frozen kernel gives W a spurious eigenvalue ~1e3 at the rear pole, which makes
+I - gamma h W singular at h = 1 / (gamma lam) (docs/dynamics.md, "A third-order stepper").
 
 Remeshing (tangential motion of the nodes, which changes no physics;
 :mod:`tether.evolve.remesh`): after every accepted step the grid is re-equidistributed in a
@@ -69,7 +76,7 @@ from .frame import Frame, centroid
 from .mechanics import meridian, shape_terms
 from .record import HISTORY
 from .remesh import remesh, resolution_tail
-from .scheme import ROS2
+from .scheme import SCHEMES
 from .settings import EvolveError, EvolveSettings
 from .spectral import basis
 
@@ -94,14 +101,12 @@ class Trial:
 
 
 class Evolver:
-    """ROS2 stepping of one vesicle; see the module docstring.
+    """Rosenbrock-W stepping of one vesicle; see the module docstring.
 
     ``jacobian_correction``: a matrix K (2N, 2N) added to the W-method's frozen-kernel
     Jacobian of every step (e.g. :func:`tether.evolve.mechanics.kernel_derivative`); only
     with a fixed grid size (``adapt_N = False``), since K belongs to one N.
     """
-
-    scheme = ROS2
 
     def __init__(self, delta, bond, state, settings=None, progress=None, allow_sphere=False,
                  jacobian_correction=None):
@@ -122,6 +127,17 @@ class Evolver:
         self.cap = control.StepCap()
         self.guard_rejections = 0
         self.jacobian_correction = jacobian_correction
+        if self.settings.deflate not in ("reflect", "exact", "stable"):
+            raise ValueError(f"deflate must be 'reflect', 'exact' or 'stable', got "
+                             f"{self.settings.deflate!r}")
+        if self.settings.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {sorted(SCHEMES)}, got "
+                             f"{self.settings.scheme!r}")
+        self.scheme = SCHEMES[self.settings.scheme]
+        self.exponent = -1.0 / self.scheme.estimate_order
+        self._modes = None          # (steps, N, deflation, modes) of the last positive_modes()
+        self._tails = []            # (N, tail) of the last accepted steps (_watch_tail)
+        self.trend_caps = 0
 
     def basis(self, N=None):
         s = self.settings
@@ -134,10 +150,56 @@ class Evolver:
             st = self.state
             self._frame = Frame(self.basis(), st.r, st.z, self.bond, 0.0, self.settings.gauge,
                                 jacobian_correction=self.jacobian_correction)
+            self._frame.deflation = self._deflation(self._frame)
             d = self._frame.diagnostics()
             self.last_diag = d
             self._record(d)
         return self._frame
+
+    def _watch_tail(self, N, tail, h):
+        """The slow form of the stability guard: a spectral tail that has grown by more than
+        ``control.TREND_GROWTH`` over the last ``trend_steps`` accepted steps at the same N
+        caps the steps (StepCap) before the grid adaptation mistakes the growth for
+        under-resolution and refines without end."""
+        if self._tails and self._tails[-1][0] != N:
+            self._tails = []
+        self._tails = (self._tails + [(N, tail)])[-self.scheme.trend_steps:]
+        if control.trend_fires([t for _, t in self._tails], self.scheme.trend_steps,
+                               self.settings.tail_max):
+            self.trend_caps += 1
+            self.cap.tighten(h)
+            self._tails = []
+
+    def _deflation(self, fr):
+        """The stage matrix's correction on W's positive real modes (``deflate_every`` > 0):
+        W' = W + U Wl^T with V, Wl the right and left eigenvectors of W's real eigenvalues
+        lam above ``deflate_min`` and, as ``deflate`` says, U = V diag(-|mu| - lam) ("stable",
+        the default: the eigenvalues become -|mu|, mu = w . J v the exact Jacobian's rate
+        along the mode), U = -2 V diag(lam) ("reflect": they become -lam), both keeping W's
+        range divergence-free, or U = (J - W) V ("exact": W made exact along V); recomputed
+        every ``deflate_every`` steps and whenever N changes."""
+        s, st = self.settings, self.state
+        every = s.deflate_every if s.deflate_every >= 0 else self.scheme.deflate_every
+        if every <= 0:
+            return None
+        m = self._modes
+        if m is None or m[1] != st.N or st.steps - m[0] >= every:
+            modes = fr.positive_modes(s.deflate_min)
+            deflation = None
+            if modes is not None:
+                lam, V, Wl = modes
+                if s.deflate == "reflect":
+                    U = -2.0 * V * lam
+                elif s.deflate == "exact":
+                    U = fr.mode_correction(V)
+                else:
+                    # "stable": the exact Jacobian's rate along each mode, with the sign
+                    # of a decay: lam -> -|w . J v|, in W's own (divergence-free) range
+                    lam_j = lam + np.sum(Wl * fr.mode_correction(V), axis=0)
+                    U = V * (-np.abs(lam_j) - lam)
+                deflation = (U, Wl)
+            self._modes = m = (st.steps, st.N, deflation, modes)
+        return m[2]
 
     def _record(self, d):
         st = self.state
@@ -203,6 +265,7 @@ class Evolver:
         h = min(h, t_limit - st.t) if np.isfinite(t_limit) else h
         X0 = np.concatenate([st.r, st.z])
         tail0 = resolution_tail(B, st.r, st.z, fr.terms0["H"])
+        retried = False
         while True:
             if h < s.dt_min and s.fixed_dt <= 0:
                 raise EvolveError(
@@ -217,6 +280,7 @@ class Evolver:
             if tr.passes:
                 break
             st.rejected += 1
+            retried = True
             if tr.failure:
                 h *= control.FAILURE_FACTOR
             elif tr.guard:
@@ -224,15 +288,21 @@ class Evolver:
                 self.cap.tighten(h)
                 h *= control.GUARD_FACTOR
             else:
-                h *= control.retry_factor(tr.err)
+                h *= control.retry_factor(tr.err, self.exponent)
         # accept
         st.t += h
         st.steps += 1
         if s.fixed_dt <= 0:
-            st.dt = self.cap.apply(control.next_step(h, tr.err))
+            st.dt = self.cap.apply(control.next_step(h, tr.err, self.exponent))
+            if self.scheme.hold_after_reject and retried:
+                # no growth right after a rejection (Hairer & Wanner, Solving ODEs II,
+                # IV.8): without it ROS34PW2 on the tether alternates accept/reject
+                st.dt = min(st.dt, h)
         r, z = tr.X[:N], tr.X[N:]
         if s.remesh:
             tail = resolution_tail(B, r, z, shape_terms(B, r, z, np.zeros(N), 0, 0)["H"])
+            if self.scheme.trend_steps and s.fixed_dt <= 0:
+                self._watch_tail(N, tail, h)
             r, z = remesh(B, r, z, s, tail)
         # keep the centroid at z = 0
         Bn = self.basis(len(r))

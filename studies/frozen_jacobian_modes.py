@@ -1,0 +1,88 @@
+"""The positive real eigenvalues of the time stepper's frozen-kernel W along a run.
+
+Usage: python studies/frozen_jacobian_modes.py --evolve RUN.h5 --out OUT.json [--t-min 0.05]
+
+For every snapshot of a `tether evolve` run (from t-min on) the frame of the grid shape is
+built as the time stepper builds it, and W = P Z (the W-method's Jacobian with the
+single-layer kernel frozen, divergence-free at the shape: tether.evolve.frame.Frame.
+frozen_jacobian) is diagonalised.  Recorded per snapshot: N, the real eigenvalues of W
+above 10 (Frame.positive_modes) with where their eigenvector peaks, the exact Jacobian's
+rate along each mode, w . J v with J = W + P K - S T A^-1 D_u (Frame.mode_correction: K by
+single-layer assemblies along v), and the steps h* = 1 / (gamma lam) at which the stage
+matrix I - gamma h W of ROS2 and of ROS34PW2 is singular (docs/dynamics.md, "A third-order
+stepper").
+"""
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+
+from tether import code_version  # noqa: E402
+from tether.atomic import atomic_output  # noqa: E402
+from tether.evolve import spectral  # noqa: E402
+from tether.evolve.frame import Frame  # noqa: E402
+from tether.evolve.scheme import SCHEMES  # noqa: E402
+
+LAM_MIN = 10.0
+
+
+def snapshot_modes(r, z, bond, settings):
+    t0 = time.perf_counter()
+    N = len(r)
+    B = spectral.basis(N, settings.get("q", 8), settings.get("n", 16))
+    fr = Frame(B, r, z, bond, 0.0)
+    modes = fr.positive_modes(LAM_MIN, count=6)
+    rows = []
+    if modes is not None:
+        lam, V, Wl = modes
+        lam_exact = lam + np.sum(Wl * fr.mode_correction(V), axis=0)
+        for k in range(len(lam)):
+            amp = np.hypot(V[:N, k], V[N:, k])
+            j = int(np.argmax(amp))
+            normal = V[:N, k] * fr.terms0["n_r"] + V[N:, k] * fr.terms0["n_z"]
+            rows.append(dict(
+                eigenvalue=float(lam[k]), exact_rate=float(lam_exact[k]),
+                peak_r=float(r[j]), peak_z=float(z[j]),
+                normal_share=float(np.linalg.norm(normal) / np.linalg.norm(V[:, k])),
+                singular_step={name: float(1.0 / (s.gamma * lam[k]))
+                               for name, s in SCHEMES.items()}))
+    return dict(N=N, modes=rows, seconds=time.perf_counter() - t0)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--evolve", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--t-min", type=float, default=0.05)
+    a = ap.parse_args(argv)
+    with h5py.File(a.evolve, "r") as f:
+        bond = float(f.attrs["bo"])
+        settings = json.loads(f.attrs["settings"])
+        snaps = [(float(g.attrs["time"]), g["grid_r"][()], g["grid_z"][()])
+                 for _, g in sorted(f["snapshots"].items())]
+    out = []
+    for t, r, z in snaps:
+        if t < a.t_min:
+            continue
+        row = dict(time=t, **snapshot_modes(r, z, bond, settings))
+        out.append(row)
+        print(f"[frozen_jacobian_modes] t = {t:.3g}, N = {row['N']}: "
+              + ", ".join(f"{m['eigenvalue']:.4g} (J: {m['exact_rate']:.3g})"
+                          for m in row["modes"]), file=sys.stderr, flush=True)
+    res = dict(version=code_version(), source=str(a.evolve), lam_min=LAM_MIN,
+               gamma={name: s.gamma for name, s in SCHEMES.items()}, snapshots=out)
+    with atomic_output(a.out) as tmp, open(tmp, "w") as f:
+        json.dump(res, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
