@@ -56,6 +56,6 @@ def seed_of(wildcards):
 
 
 
-# the stability study's result (rule stability_spectra, target studies, about two hours):
-# Fig. 1 and the write-up quote it when it is there, without making it an input
+# the linear stability study's result (target studies, about two hours): Fig. 1 and the
+# write-up quote it when it is there, without making it an input
 STABILITY_JSON = f"{OUT}/benchmarks/stability_spectra.json"

@@ -57,7 +57,7 @@ rule evolve_fig1_rest:
         f"{LOGS}/evolve_fig1_rest.log",
     threads: 1
     resources:
-        runtime=lambda wildcards, attempt: int(FIG1.get("rest_wall", 3000) / 60) + 10,
+        runtime=int(FIG1.get("rest_wall", 3000) / 60) + 10,
     conda:
         ENV
     shell:

@@ -76,8 +76,7 @@ rule fig1_dynamics:
     params:
         # the stability study's committed result (target studies, about an hour): read if
         # present, not an input, so that the default run does not recompute it
-        stability=lambda wildcards: f"--stability {STABILITY_JSON}"
-        if os.path.exists(STABILITY_JSON) else "",
+        stability=f"--stability {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
     log:
         f"{LOGS}/fig1_dynamics.log",
     conda:

@@ -15,8 +15,7 @@ rule paper:
         f"{OUT}/paper/reproduction.md",
     params:
         # the stability study's committed result, read if present (as for Fig. 1)
-        stability=lambda wildcards: f"--stability {STABILITY_JSON}"
-        if os.path.exists(STABILITY_JSON) else "",
+        stability=f"--stability {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
     log:
         f"{LOGS}/paper.log",
     conda:

@@ -50,7 +50,7 @@ FILTER_ORDER_MAX = 100
 #: --max-wall and --checkpoint-seconds in (0, 1e9] s, --max-steps in [1, 1e9]: guards
 SECONDS_MAX, STEPS_MAX = 1e9, 10 ** 9
 #: --scheme: the names of tether.evolve.scheme.SCHEMES (spelled here so that the parser
-#: needs no numpy; tests/test_cli_evolve.py checks they agree)
+#: needs no numpy; tests/test_evolve_scheme.py checks they agree)
 SCHEME_NAMES, DEFAULT_SCHEME = ("ros2", "ros34pw2"), "ros2"
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS

@@ -147,9 +147,10 @@ class Frame:
 
         With ``deflation`` = (U, Wl) set, W is replaced by W' = W + U Wl^T, solved by the
         Sherman-Morrison-Woodbury formula on the LU of I - c W (exact for any U, Wl; the
-        stepper sets U = (J - W) V, the exact Jacobian's correction on W's positive
-        modes V, see :meth:`mode_correction`).  A W-method keeps its order for any W, so
-        a correction computed a few steps earlier is still a valid one."""
+        stepper builds U from W's positive modes, :meth:`positive_modes`, and the exact
+        Jacobian along them, :meth:`mode_correction`; Evolver._deflation).  A W-method
+        keeps its order for any W, so a correction computed a few steps earlier is still
+        a valid one."""
         k = self._saddle_solve(c, v)
         if self.deflation is None:
             return k
@@ -196,8 +197,9 @@ class Frame:
         with right and left eigenvectors (Wl^T V = I): (lam, V, Wl), or None.
 
         On a thin tether the frozen-kernel W has a large spurious positive eigenvalue at
-        the rear pole (~1.2e3 on the Fig. 1 tether, against ~24 for the exact Jacobian;
-        docs/dynamics.md), which makes I - gamma h W singular at h = 1 / (gamma lam)."""
+        the rear pole (~1.2e3 on the Fig. 1 tether, where the exact Jacobian's rate along
+        the mode is +38 to +76; docs/dynamics.md), which makes I - gamma h W singular at
+        h = 1 / (gamma lam)."""
         lam, vl, vr = scipy.linalg.eig(self.frozen_jacobian(), left=True, right=True)
         real = np.abs(lam.imag) <= 1e-8 * np.maximum(np.abs(lam.real), 1.0)
         pick = np.nonzero(real & (lam.real > lam_min))[0]

@@ -97,8 +97,8 @@ class RosenbrockW:
         return X1, e
 
 
-# Rang & Angermann (2005), Table "ROS34PW2"; gamma = 0.435866521508459 is the root of
-# 6 g^3 - 18 g^2 + 9 g - 1 that makes the method L-stable
+# Rang & Angermann (2005), ROS34PW2; gamma = 0.435866521508459 is the root of
+# 6 g^3 - 18 g^2 + 9 g - 1 for which R(-inf) = 0 (L-stability; tests/test_evolve_scheme.py)
 _G = 0.435866521508459
 ROS34PW2 = RosenbrockW(
     "ros34pw2", 3,
