@@ -7,7 +7,7 @@ built as the time stepper builds it, and W = P Z (the W-method's Jacobian with t
 single-layer kernel frozen, divergence-free at the shape: tether.evolve.frame.Frame.
 frozen_jacobian) is diagonalised.  Recorded per snapshot: N, the real eigenvalues of W
 above 10 (Frame.positive_modes) with where their eigenvector peaks, the exact Jacobian's
-rate along each mode, w . J v with J = W + P K - S T A^-1 D_u (Frame.mode_correction: K by
+rate along each mode, w . J v with J = W + P K - S T A^-1 D_u (Frame.mode_rates: K by
 single-layer assemblies along v), and the steps h* = 1 / (gamma lam) at which the stage
 matrix I - gamma h W of ROS2 and of ROS34PW2 is singular (docs/dynamics.md, "A third-order
 stepper").
@@ -43,7 +43,7 @@ def snapshot_modes(r, z, bond, settings):
     rows = []
     if modes is not None:
         lam, V, Wl = modes
-        lam_exact = lam + np.sum(Wl * fr.mode_correction(V), axis=0)
+        lam_exact = fr.mode_rates(lam, V, Wl)
         for k in range(len(lam)):
             amp = np.hypot(V[:N, k], V[N:, k])
             j = int(np.argmax(amp))

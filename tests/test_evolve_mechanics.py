@@ -177,6 +177,11 @@ def test_mode_correction_is_the_exact_jacobian_minus_w(prolate):
     corr = fr.mode_correction(V)
     ref = (lin.J - lin.W) @ V
     assert np.max(np.abs(corr - ref)) <= 1e-5 * np.max(np.abs(ref))
+    # along an eigenpair of W, mode_rates is the exact Jacobian's rate w . J v
+    lam, Vm, Wl = fr.positive_modes(lam_min=-np.inf, count=1)
+    rate = (Wl.T @ lin.J @ Vm)[0, 0]
+    assert fr.mode_rates(lam, Vm, Wl)[0] == pytest.approx(rate, rel=1e-5,
+                                                          abs=1e-5 * abs(lam[0]))
 
 
 def test_positive_modes_are_eigenpairs_of_w(prolate):

@@ -81,18 +81,23 @@ def test_bo0_energy_decreases_monotonically_at_fixed_area_and_volume():
     assert np.max(np.abs(h["velocity"])) < 1e-8     # nothing settles at Bo = 0
 
 
-def test_temporal_order_of_ros2_is_two():
-    # fixed steps, no remeshing: the node positions obey one ODE, compare them directly
-    # (larger steps, h >= t_end/8, show the order reduction of W-methods on stiff problems:
-    # local orders 1.6-1.8; the asymptotic range starts near h = t_end/16)
-    t_end = 4e-3
+def _fixed_step_errors(t_end, steps, reference_steps, **settings):
+    """Max node-position differences at t_end between runs of ``steps`` fixed steps (no
+    remeshing, fixed N: the nodes obey one ODE) and the run of ``reference_steps``."""
     finals = {}
-    for m in (16, 32, 64, 256):
-        s = EvolveSettings(N=48, fixed_dt=t_end / m, remesh=False, adapt_N=False)
+    for m in tuple(steps) + (reference_steps,):
+        s = EvolveSettings(N=48, fixed_dt=t_end / m, remesh=False, adapt_N=False, **settings)
         rec, ev = evolve(0.93, 50.0, "prolate", t_end=t_end, settings=s, snapshot_times=[])
         finals[m] = np.concatenate([ev.state.r, ev.state.z + ev.state.z_offset])
-    hs = np.array([t_end / m for m in (16, 32, 64)])
-    err = np.array([np.max(np.abs(finals[m] - finals[256])) for m in (16, 32, 64)])
+    hs = np.array([t_end / m for m in steps])
+    err = np.array([np.max(np.abs(finals[m] - finals[reference_steps])) for m in steps])
+    return hs, err
+
+
+def test_temporal_order_of_ros2_is_two():
+    # larger steps, h >= t_end/8, show the order reduction of W-methods on stiff problems:
+    # local orders 1.6-1.8; the asymptotic range starts near h = t_end/16
+    hs, err = _fixed_step_errors(4e-3, (16, 32, 64), 256)
     p = observed_order(hs, err)
     assert 1.85 < p < 2.2, (p, err)
     assert err[-1] < 1e-6
@@ -101,15 +106,7 @@ def test_temporal_order_of_ros2_is_two():
 def test_temporal_order_of_ros34pw2_is_three():
     # the same problem (deflation off: with it W changes every deflate_every steps, which
     # keeps the order but makes the error constant depend on the step count)
-    t_end = 4e-3
-    finals = {}
-    for m in (8, 16, 32, 128):
-        s = EvolveSettings(N=48, fixed_dt=t_end / m, remesh=False, adapt_N=False,
-                           scheme="ros34pw2", deflate_every=0)
-        rec, ev = evolve(0.93, 50.0, "prolate", t_end=t_end, settings=s, snapshot_times=[])
-        finals[m] = np.concatenate([ev.state.r, ev.state.z + ev.state.z_offset])
-    hs = np.array([t_end / m for m in (8, 16, 32)])
-    err = np.array([np.max(np.abs(finals[m] - finals[128])) for m in (8, 16, 32)])
+    hs, err = _fixed_step_errors(4e-3, (8, 16, 32), 128, scheme="ros34pw2", deflate_every=0)
     p = observed_order(hs, err)
     assert 2.7 < p < 3.4, (p, err)
     assert err[-1] < 1e-7

@@ -55,9 +55,12 @@ class Frame:
         return K
 
     def _solve_tension(self, rhs):
+        """A^-1 rhs (with gauge "mean" through the bordered system) for a vector or for a
+        matrix of right-hand sides (N, m)."""
         if self.gauge == "mean":
             N = self.B.N
-            return np.linalg.solve(self.tension_system(), np.concatenate([rhs, [0.0]]))[:N]
+            pad = np.zeros((1,) + np.shape(rhs)[1:])
+            return np.linalg.solve(self.tension_system(), np.concatenate([rhs, pad]))[:N]
         return np.linalg.solve(self.A, rhs)
 
     # -- diagnostics
@@ -170,27 +173,20 @@ class Frame:
         B = self.B
         KV = kernel_derivative(B, self.r, self.z, self.Df, directions=V)
         Du = divergence_shape_derivative(B, self.r, self.z, self.u)
-        rhs = np.hstack([self.Div @ KV, Du @ V])
-        if self.gauge == "mean":
-            N = B.N
-            mu = np.linalg.solve(self.tension_system(),
-                                 np.vstack([rhs, np.zeros((1, rhs.shape[1]))]))[:N]
-        else:
-            mu = np.linalg.solve(self.A, rhs)
+        mu = self._solve_tension(np.hstack([self.Div @ KV, Du @ V]))
         m = V.shape[1]
         return KV - self.SgT @ mu[:, :m] - self.SgT @ mu[:, m:]
+
+    def mode_rates(self, lam, V, Wl):
+        """The exact Jacobian's rates w_k . J v_k along W's eigenpairs (lam, V, Wl) of
+        :meth:`positive_modes`: lam + w_k . (J - W) v_k."""
+        return lam + np.sum(Wl * self.mode_correction(V), axis=0)
 
     def frozen_jacobian(self):
         """W = P Z (2N, 2N): the W-method's Jacobian as a matrix, Z projected on the
         velocities that keep div_s u = 0 at this shape (P = I - S T A^-1 Div)."""
         Z, DZ = self.jacobian()
-        if self.gauge == "mean":
-            N = self.B.N
-            rhs = np.vstack([DZ, np.zeros((1, DZ.shape[1]))])
-            mu = np.linalg.solve(self.tension_system(), rhs)[:N]
-        else:
-            mu = np.linalg.solve(self.A, DZ)
-        return Z - self.SgT @ mu
+        return Z - self.SgT @ self._solve_tension(DZ)
 
     def positive_modes(self, lam_min=10.0, count=4):
         """The real eigenvalues of W above ``lam_min`` (at most ``count``, largest first)

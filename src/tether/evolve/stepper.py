@@ -135,7 +135,7 @@ class Evolver:
                              f"{self.settings.scheme!r}")
         self.scheme = SCHEMES[self.settings.scheme]
         self.exponent = -1.0 / self.scheme.estimate_order
-        self._modes = None          # (steps, N, deflation, modes) of the last positive_modes()
+        self._modes = None          # (steps, N, deflation) of the last positive_modes()
         self._tails = []            # (N, tail) of the last accepted steps (_watch_tail)
         self.trend_caps = 0
 
@@ -195,10 +195,9 @@ class Evolver:
                 else:
                     # "stable": the exact Jacobian's rate along each mode, with the sign
                     # of a decay: lam -> -|w . J v|, in W's own (divergence-free) range
-                    lam_j = lam + np.sum(Wl * fr.mode_correction(V), axis=0)
-                    U = V * (-np.abs(lam_j) - lam)
+                    U = V * (-np.abs(fr.mode_rates(lam, V, Wl)) - lam)
                 deflation = (U, Wl)
-            self._modes = m = (st.steps, st.N, deflation, modes)
+            self._modes = m = (st.steps, st.N, deflation)
         return m[2]
 
     def _record(self, d):
