@@ -13,8 +13,9 @@ time, with the stationary values and the stationarity threshold as dashed lines.
 reaches the stationary state (the long-time comparison of the benchmarks target).
 --stability adds, under the title, what the linear stability study
 (studies/stability_spectra.py) says of the stationary state at this (Delta, Bo): its
-leading and slowest decaying eigenvalues on the finest grid computed, or that it was not
-computed.
+leading and slowest decaying eigenvalues on every grid computed and whether the two finest
+grids on which the state is a fixed point agree (tether.analysis.spectra), or that it was
+not computed.
 """
 import argparse
 import json
@@ -24,23 +25,25 @@ import numpy as np
 
 from _common import draw_shape, plt, read_profile, save
 
+from tether.analysis.spectra import spectrum_summary
+
 
 def stability_line(path, delta, bo):
     """One line on the stationary state's spectrum (every grid computed) from the
     stability study's JSON."""
     with open(path) as f:
-        spectra = json.load(f)
-    rows = sorted((r for r in spectra["rows"] if r["delta"] == delta and r["bo"] == bo),
-                  key=lambda r: -r["N"])
+        summary = spectrum_summary(json.load(f), delta, bo)
+    rows = summary["rows"]
     if not rows:
         return "linear stability of the stationary state: not computed"
-    slow = [r["slowest_decaying"][0] for r in rows]
-    agree = len(rows) > 1 and abs(slow[0] / slow[1] - 1.0) < 0.1
+    compared = " and ".join(str(n) for n in summary["compared"])
+    verdict = {"converged": f"N = {compared} agree to 10 %",
+               "not converged": f"not converged: N = {compared} differ",
+               "one grid": "one grid with the state a fixed point"}[summary["verdict"]]
     return ("stationary state linearised, N = " + " / ".join(str(r["N"]) for r in rows)
             + ": leading eigenvalue " + " / ".join(f"{r['leading'][0]:+.3g}" for r in rows)
-            + ", slowest decaying " + " / ".join(f"{x:.3g}" for x in slow)
-            + (" (grids agree to 10 %)" if agree else
-               " (not converged in the grid)" if len(rows) > 1 else " (one grid)"))
+            + ", slowest decaying "
+            + " / ".join(f"{r['slowest_decaying'][0]:.3g}" for r in rows) + f" ({verdict})")
 
 
 def main(pdf, png, evolve, steady, times=None, relative_velocity=False, stability=None):

@@ -1,5 +1,5 @@
 """Leading eigenvalues about stationary states in the complex plane, one panel per case,
-both grid sizes (and the remeshing gauge where computed), with the leading mode's normal
+every grid size (and the remeshing gauge where computed), with the leading mode's normal
 displacement drawn on the shape, from the stability study's JSON.
 
 Usage: python figures/stability_spectra.py data/full/benchmarks/stability_spectra.json OUT.pdf OUT.png
@@ -26,13 +26,13 @@ def main(path, pdf, png):
                              gridspec_kw=dict(width_ratios=[3.2, 1.0]))
     for i, (delta, bo, Ns) in enumerate(cases):
         ax, axs = axes[i]
-        markers = ("o", "x")
+        markers = ("o", "x", "d")
         Ns = [N for N in Ns if f"d{delta:g}_bo{bo:g}_N{N}_normal.json" in parts]
         for j, N in enumerate(Ns):
             p = parts[f"d{delta:g}_bo{bo:g}_N{N}_normal.json"]
             lam = np.array([complex(*x) for x in p["eigenvalues"]])
-            ax.plot(lam.real, lam.imag, markers[j], color=f"C{j}", ms=5 if j == 0 else 6,
-                    mfc="none" if j == 0 else None, label=f"N = {N}")
+            ax.plot(lam.real, lam.imag, markers[j], color=f"C{(0, 1, 3)[j]}", ms=5 if j != 1 else 6,
+                    mfc="none" if j != 1 else None, label=f"N = {N}")
         key = f"d{delta:g}_bo{bo:g}_N{Ns[0]}_remeshed.json"
         if key in parts:
             lam = np.array([complex(*x) for x in parts[key]["eigenvalues"]])

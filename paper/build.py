@@ -15,6 +15,7 @@ import sys
 import h5py
 import pandas as pd
 
+from tether.analysis.spectra import spectrum_summary
 from tether.atomic import atomic_output
 
 LABELS = {
@@ -60,28 +61,31 @@ def stability_sentence(path, delta, bo):
         return ""
     with open(path) as f:
         sp = json.load(f)
-    rows = sorted((r for r in sp["rows"] if r["delta"] == delta and r["bo"] == bo),
-                  key=lambda r: -r["N"])
+    summary = spectrum_summary(sp, delta, bo)
+    rows = summary["rows"]
     out = ""
     if rows:
         grids = " / ".join(str(r["N"]) for r in rows)
         lead = " / ".join(f"{r['leading'][0]:+.3g}" for r in rows)
-        slow = [r["slowest_decaying"][0] for r in rows]
-        agree = len(rows) > 1 and abs(slow[0] / slow[1] - 1.0) < 0.1
+        compared = " and ".join(str(n) for n in summary["compared"])
+        verdict = {"converged": f"; the grids N = {compared}, on which the state is a fixed "
+                                "point, agree to 10 %",
+                   "not converged": f"; not converged: the grids N = {compared}, on which "
+                                    "the state is a fixed point, differ",
+                   "one grid": "; only one grid has the state as a fixed point"}
         out += (f"  Linearised about the stationary state (`tether stability`, N = {grids}): "
                 f"leading eigenvalue {lead}, slowest decaying "
-                + " / ".join(f"{x:.3g}" for x in slow)
-                + ("; the grids agree to 10 %" if agree else
-                   "; not converged in the grid" if len(rows) > 1 else "; one grid only")
-                + " (docs/stability.md).")
+                + " / ".join(f"{r['slowest_decaying'][0]:.3g}" for r in rows)
+                + verdict[summary["verdict"]] + " (docs/stability.md).")
     for key, m in sp.get("measured", {}).items():
         d, b = (float(x) for x in key.split(":"))
-        cand = [r for r in sp["rows"] if r["delta"] == d and r["bo"] == b]
-        if cand:
-            taus = sorted(-1.0 / r["slowest_decaying"][0] for r in cand)
+        at = spectrum_summary(sp, d, b)
+        if at["compared"]:
+            taus = ", ".join(f"{tau:.3g} (N = {n})"
+                             for tau, n in zip(at["relaxation_time"], at["compared"]))
             out += (f"  At ({d:g}, {b:g}), where the run reaches rest, the slowest decaying "
-                    f"mode predicts a relaxation time of {taus[0]:.2g}-{taus[-1]:.3g} "
-                    f"({len(cand)} grids) against the {m['tau']:g} measured.")
+                    f"mode predicts a relaxation time of {taus} ({at['verdict']}) against "
+                    f"the {m['tau']:g} measured.")
     return out
 
 

@@ -81,9 +81,11 @@ def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis, long_time_md=None,
     if stability_md:
         lines += ["## Linear stability of the stationary states", ""]
         text = open(stability_md).read().split("\n\n")
-        lines += "\n\n".join(text[:2]).splitlines()     # the caption and the main table
-        lines += ["", "The rest of the study (gauges, whole Jacobian, the time stepper's "
-                  "response, quadrature): `benchmarks/stability_spectra.md`.", ""]
+        # the caption, the main table and the verdicts on convergence in the grid
+        lines += "\n\n".join(text[:4]).splitlines()
+        lines += ["", "The rest of the study (extent of the modes, gauges, whole Jacobian, the "
+                  "time stepper's response, quadrature): `benchmarks/stability_spectra.md`.",
+                  ""]
     lines += ["## Hard cases", ""]
     lines += open(hard_md).read().splitlines()
     with atomic_output(out) as tmp, open(tmp, "w") as f:

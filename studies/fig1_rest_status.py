@@ -6,7 +6,11 @@ Usage: python studies/fig1_rest_status.py --evolve REST.h5 --steady STATE.h5 --o
 Reads the run file of rule `evolve_fig1_rest` (complete or not) and the stationary state at
 the same (Delta, Bo): time reached, whether both stationarity tests hold, the co-moving
 velocity and shape-change rate, U, r, L and R2 with their relative differences to the
-stationary state, steps, grid size and the run's accumulated wall time.
+stationary state, steps, grid size and the run's accumulated wall time; and how fast the
+run is closing in: the e-folding times of |U / U_steady - 1| and of the shape-change rate
+from log-linear fits over the second half of the run's time, with the history sampled at
+ten times (compare with -1/lambda of the slowest decaying mode of the linearised
+evolution, docs/stability.md).
 
 With --budget it prints the --max-wall that gives the run SECONDS more than it has had
 (tether evolve's cap counts the wall time of all invocations of a resumed run): the
@@ -17,8 +21,11 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from tether import code_version
 from tether.atomic import atomic_output
+from tether.evolve.files import read_record
 from tether.steady.files import read_attrs
 
 KEYS = ("velocity", "tether_radius", "tether_length", "daughter_radius")
@@ -31,6 +38,29 @@ def budget(run, seconds):
         if path.exists():
             return float(read_attrs(path).get("wall_seconds", 0.0)) + seconds
     return seconds
+
+
+def e_folding_time(t, y):
+    """-1 / slope of a log-linear fit of y > 0 against t (inf for a flat y)."""
+    slope = np.polyfit(t, np.log(y), 1)[0]
+    return float(-1.0 / slope) if slope != 0.0 else float("inf")
+
+
+def closing_in(evolve_path, steady_velocity, samples=10):
+    """E-folding times of |U / U_steady - 1| and of the shape-change rate over the second
+    half of the run's time, and the history at ``samples`` times."""
+    h = read_record(evolve_path).history
+    t = np.asarray(h["time"])
+    gap = np.abs(np.asarray(h["velocity"]) / steady_velocity - 1.0)
+    rate = np.asarray(h["shape_rate"])
+    late = t >= 0.5 * t[-1]
+    pick = np.unique(np.searchsorted(t, np.linspace(t[0], t[-1], samples)).clip(0, len(t) - 1))
+    return dict(fit_from=float(t[late][0]), fit_to=float(t[-1]),
+                velocity_gap_efold=e_folding_time(t[late], gap[late]),
+                shape_rate_efold=e_folding_time(t[late], rate[late]),
+                history=[dict(time=float(t[i]), velocity=float(h["velocity"][i]),
+                              velocity_gap=float(gap[i]), shape_rate=float(rate[i]))
+                         for i in pick])
 
 
 def main(argv=None):
@@ -54,12 +84,14 @@ def main(argv=None):
                comoving_velocity=float(ev["residual"]), shape_rate=float(ev["shape_rate"]),
                area_drift=float(ev["area_drift"]), volume_drift=float(ev["volume_drift"]),
                run={k: float(ev[k]) for k in KEYS}, steady={k: float(st[k]) for k in KEYS},
-               relative_difference={k: abs(float(ev[k]) / float(st[k]) - 1.0) for k in KEYS})
+               relative_difference={k: abs(float(ev[k]) / float(st[k]) - 1.0) for k in KEYS},
+               closing_in=closing_in(a.evolve, float(st["velocity"])))
     with atomic_output(a.out) as tmp, open(tmp, "w") as f:
         json.dump(res, f, indent=1)
     print(f"[fig1_rest_status] t = {res['final_time']:.4g}, stationary {res['stationary']}, "
           f"U {res['run']['velocity']:.6g} (steady {res['steady']['velocity']:.6g}), "
-          f"shape rate {res['shape_rate']:.2e}, N = {res['n_grid']}, "
+          f"shape rate {res['shape_rate']:.2e}, N = {res['n_grid']}, e-folding of "
+          f"|U / U_steady - 1| {res['closing_in']['velocity_gap_efold']:.3g}, "
           f"{res['wall_seconds']:.0f} s so far", file=sys.stderr)
     return 0
 

@@ -1,5 +1,5 @@
-"""Leading eigenvalues of the linearised evolution about stationary states, at two grid
-sizes each, against the relaxation measured in the time-dependent runs.
+"""Leading eigenvalues of the linearised evolution about stationary states, at two or three
+grid sizes each, against the relaxation measured in the time-dependent runs.
 
 Usage: python studies/stability_spectra.py --states DIR --out data/full/benchmarks/stability_spectra.json
            [--parts DIR] [--only DELTA:BO:N ...]
@@ -32,6 +32,8 @@ from scipy.optimize import curve_fit  # noqa: E402
 
 from tether import code_version  # noqa: E402
 from tether.analysis.measure import measure, profile_from_state  # noqa: E402
+from tether.analysis.spectra import (AGREEMENT, FIXED_POINT_MAX, grid_verdict,  # noqa: E402
+                                     mode_extent, state_rows)
 from tether.atomic import atomic_output  # noqa: E402
 from tether.evolve import remesh, spectral  # noqa: E402
 from tether.evolve import stability as sb  # noqa: E402
@@ -50,10 +52,10 @@ CASES = [
     (0.3, 0.0, (64, 128), True),
     (0.93, 100.0, (256, 384), True),
     (0.93, 200.0, (256, 384), False),
-    (0.93, 304.0, (256, 384), True),
-    (0.93, 400.0, (512, 768), False),
-    (0.97, 300.0, (280, 560), True),
-    (0.97, 490.0, (1408, 1024), False),
+    (0.93, 304.0, (256, 384, 512), True),
+    (0.93, 400.0, (768, 1024, 512), False),
+    (0.97, 300.0, (280, 560, 840), True),
+    (0.97, 490.0, (1408, 1760, 1024), False),
 ]
 # relaxation measured in the time stepper's runs: e-folding time of the approach to rest
 MEASURED = {
@@ -285,6 +287,10 @@ def summary_rows(parts):
                        translation_eigenvalue=p["translation"]["eigenvalue"],
                        translation_overlap=p["translation"]["overlap"],
                        leading_at=p["locations"][0], seconds=p["seconds"]["total"])
+            # how wide the first two modes are on the shape, and their grid-scale share
+            row["mode_extent"] = [dict(zip(("half_width", "high_share"),
+                                           mode_extent(p["grid_r"], p["grid_z"], v)))
+                                  for v in p["eigenvectors"][:2]]
             m = MEASURED.get((delta, bo))
             if m:
                 row["measured_rate"] = 1.0 / m["tau"]
@@ -316,6 +322,30 @@ def write_markdown(path, out):
                     for x in lam[:3])
                 + f" | ({loc['r']:.3f}, {loc['z']:.2f}) | {neutral} | "
                 f"{p['seconds']['total']:.0f} |")
+    lines += ["", "Convergence in the grid (`tether.analysis.spectra.grid_verdict`): the two "
+              f"finest grids on which the state is a fixed point (co-moving < "
+              f"{FIXED_POINT_MAX:g}) compared; converged when they have the same number of "
+              f"unstable eigenvalues and their leading and slowest decaying eigenvalues agree "
+              f"to {100 * AGREEMENT:g} %:", "",
+              "| Delta | Bo | grids compared | unstable | leading | slowest decaying | verdict |",
+              "|---|---|---|---|---|---|---|"]
+    for delta, bo, _, _ in CASES:
+        verdict, compared = grid_verdict(state_rows(out, delta, bo))
+        lines.append(f"| {delta:g} | {bo:g} | " + " / ".join(str(r["N"]) for r in compared)
+                     + " | " + " / ".join(str(r["unstable"]) for r in compared) + " | "
+                     + " / ".join(f"{r['leading'][0]:.4g}" for r in compared) + " | "
+                     + " / ".join(f"{r['slowest_decaying'][0]:.4g}" for r in compared)
+                     + f" | {verdict} |")
+    lines += ["", "Extent of the first two modes on the shape "
+              "(`tether.analysis.spectra.mode_extent`): arclength from the mode's peak to "
+              "where |zeta| falls below half its maximum, and the share of its energy in the "
+              "upper half of its cosine spectrum over the node index (1 for a node-to-node "
+              "oscillation):", "",
+              "| Delta | Bo | N | lambda_1: half-width, high share | lambda_2: half-width, "
+              "high share |", "|---|---|---|---|---|"]
+    for row in out["rows"]:
+        lines.append(f"| {row['delta']:g} | {row['bo']:g} | {row['N']} | " + " | ".join(
+            f"{m['half_width']:.3f}, {m['high_share']:.1e}" for m in row["mode_extent"]) + " |")
     lines += ["", "Gauge check (the same shape put on the grid by the time stepper's "
               "re-equidistribution):", "",
               "| Delta | Bo | N | lambda_1 (normal) | lambda_1 (remeshed) | lambda_2 (normal) "
@@ -346,11 +376,12 @@ def write_markdown(path, out):
             + " | " + ", ".join(f"{x[0]:.3g}" for x in w["normal_problem"][:3])
             + f" | {f['tangential_defect']:.2f} |")
     lines += ["", "Slowest decaying eigenvalue against the relaxation measured in the runs "
-              "(grids on which the state is a fixed point to better than 1e-3 |U|):", "",
+              f"(grids on which the state is a fixed point to better than {FIXED_POINT_MAX:g} "
+              "|U|):", "",
               "| Delta | Bo | N | slowest decaying lambda | predicted tau = -1/lambda "
               "| measured tau |", "|---|---|---|---|---|---|"]
     for row in out["rows"]:
-        if "measured_rate" in row and row["comoving"] < 1e-3:
+        if "measured_rate" in row and row["comoving"] < FIXED_POINT_MAX:
             lines.append(f"| {row['delta']:g} | {row['bo']:g} | {row['N']} | "
                          f"{row['slowest_decaying'][0]:.4g} | {row['predicted_tau']:.3g} | "
                          f"{1.0 / row['measured_rate']:.3g} |")
