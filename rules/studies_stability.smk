@@ -2,8 +2,8 @@
 #
 #   snakemake --cores 2 stability_spectra
 #
-# The spectrum at (0.97, 490) on N = 1408 takes ~40 CPU-minutes (1408 single-layer
-# assemblies), the whole study about two hours; each spectrum is kept under
+# The spectra at (0.97, 490) on N = 1408 and 1760 take 1 and 1.8 hours on one core (N
+# single-layer assemblies each), the whole study about 5.3 hours; each spectrum is kept under
 # benchmarks/stability_spectra_parts/ of the run directory as soon as it is done, so an
 # interrupted run resumes there (the parts are not rule outputs: a forced rerun keeps them).
 
@@ -30,7 +30,7 @@ rule stability_spectra:
     threads: 1
     resources:
         mem_mb=6000,
-        runtime=150,
+        runtime=420,
     conda:
         ENV
     shell:
