@@ -31,8 +31,8 @@ def main(path, pdf, png):
         for j, N in enumerate(Ns):
             p = parts[f"d{delta:g}_bo{bo:g}_N{N}_normal.json"]
             lam = np.array([complex(*x) for x in p["eigenvalues"]])
-            ax.plot(lam.real, lam.imag, markers[j], color=f"C{(0, 1, 3)[j]}", ms=5 if j != 1 else 6,
-                    mfc="none" if j != 1 else None, label=f"N = {N}")
+            ax.plot(lam.real, lam.imag, markers[j], color=f"C{(0, 1, 3)[j]}",
+                    ms=5 if j != 1 else 6, mfc="none" if j != 1 else None, label=f"N = {N}")
         key = f"d{delta:g}_bo{bo:g}_N{Ns[0]}_remeshed.json"
         if key in parts:
             lam = np.array([complex(*x) for x in parts[key]["eigenvalues"]])

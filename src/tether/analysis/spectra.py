@@ -8,6 +8,8 @@ is from a fixed point of the grid's own equations).  A spectrum is only meaningf
 grid where the state is a fixed point, so the verdict compares the two finest such grids
 (docs/stability.md, "Convergence").
 """
+import numpy as np
+from scipy.fft import dct
 
 FIXED_POINT_MAX = 1e-3   # co-moving velocity / |U| below which a grid's state is a fixed point
 AGREEMENT = 0.1          # relative difference of two grids' eigenvalues called agreement
@@ -62,11 +64,8 @@ def mode_extent(r, z, zeta, level=0.5):
     |zeta| >= ``level`` max |zeta|; and the share of zeta's energy in the upper half of
     its cosine spectrum over the node index (DCT-II, orthonormal): near 1 for a
     node-to-node oscillation, tiny for a mode resolved by many nodes.  A width that stays
-    the same as N grows, with a tiny high share, is a mode of the shape, not of the grid.
+    the same as N grows, with a tiny high share, is not a node-to-node mode.
     """
-    import numpy as np
-    from scipy.fft import dct
-
     r, z, zeta = (np.asarray(v, dtype=float) for v in (r, z, zeta))
     s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(r), np.diff(z)))])
     a = np.abs(zeta)
