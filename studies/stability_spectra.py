@@ -47,7 +47,8 @@ COUNT = 8
 # (delta, bo, grid sizes, extra spectra at the first grid size); the time stepper's runs
 # at (0.97, 300) end on N = 280; at (0.97, 490) the stationary shape needs N >= 1408
 # before it is a fixed point of the grid's equations to 2.4e-4 |U| (7.4e-3 at N = 1024,
-# 1.9e-5 at 1760; fig1_diagnosis.json)
+# 1.9e-5 at 1760; fig1_diagnosis.json); 2112 is the check of the three leading rear-pole
+# eigenvalues, which differ between 1408 and 1760
 CASES = [
     (0.3, 0.0, (64, 128), True),
     (0.93, 100.0, (256, 384), True),
@@ -55,7 +56,7 @@ CASES = [
     (0.93, 304.0, (256, 384, 512), True),
     (0.93, 400.0, (768, 1024, 512), False),
     (0.97, 300.0, (280, 560, 840), True),
-    (0.97, 490.0, (1408, 1760, 1024), False),
+    (0.97, 490.0, (1408, 1760, 1024, 2112), False),
 ]
 # relaxation measured in the time stepper's runs: e-folding time of the approach to rest
 MEASURED = {

@@ -130,8 +130,16 @@ def grid_single_layer(B, S_gl):
 
 
 def grid_velocity(B, r, z, Df):
-    """S_g(r, z) Df: the grid velocity of the fixed grid traction Df on the shape (r, z)."""
-    return grid_single_layer(B, single_layer_matrix(meridian(B, r, z))) @ Df
+    """S_g(r, z) Df: the grid velocity of the fixed grid traction Df on the shape (r, z).
+
+    Applied as products with vectors (traction to the GL nodes, single layer, back to the
+    grid), not through the matrix S_g of :func:`grid_single_layer`: forming S_g costs
+    O(N^3) against the assembly's O(N^2), and :func:`kernel_derivative` needs one velocity
+    per direction (BENCHMARKS.md, "kernel derivative")."""
+    M = B.M
+    traction_gl = np.concatenate([B.Es0 @ Df[:B.N], B.Ec0 @ Df[B.N:]])
+    u_gl = single_layer_matrix(meridian(B, r, z)) @ traction_gl
+    return np.concatenate([B.grid_from_gl(u_gl[:M]), B.grid_from_gl(u_gl[M:])])
 
 
 def kernel_derivative(B, r, z, Df, eps=1e-7, directions=None):
