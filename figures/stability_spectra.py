@@ -26,12 +26,12 @@ def main(path, pdf, png):
                              gridspec_kw=dict(width_ratios=[3.2, 1.0]))
     for i, (delta, bo, Ns) in enumerate(cases):
         ax, axs = axes[i]
-        markers = ("o", "x", "d")
+        markers = ("o", "x", "d", "s")
         Ns = [N for N in Ns if f"d{delta:g}_bo{bo:g}_N{N}_normal.json" in parts]
         for j, N in enumerate(Ns):
             p = parts[f"d{delta:g}_bo{bo:g}_N{N}_normal.json"]
             lam = np.array([complex(*x) for x in p["eigenvalues"]])
-            ax.plot(lam.real, lam.imag, markers[j], color=f"C{(0, 1, 3)[j]}",
+            ax.plot(lam.real, lam.imag, markers[j], color=f"C{(0, 1, 3, 4)[j]}",
                     ms=5 if j != 1 else 6, mfc="none" if j != 1 else None, label=f"N = {N}")
         key = f"d{delta:g}_bo{bo:g}_N{Ns[0]}_remeshed.json"
         if key in parts:

@@ -11,6 +11,7 @@ rule benchmarks:
         f"{OUT}/benchmarks/blas_threads.csv",
         f"{OUT}/benchmarks/fig1_schemes.json",
         f"{OUT}/benchmarks/step_profile.json",
+        f"{OUT}/benchmarks/kernel_derivative_cost.csv",
         f"{OUT}/figures/continuation_reach.pdf",
         f"{OUT}/tables/hard_cases.md",
         f"{OUT}/paper/benchmarks.md",
@@ -166,6 +167,22 @@ rule step_profile:
         ENV
     shell:
         "python benchmarks/step_profile.py --evolve {input} --out {output} 2> {log}"
+
+
+rule kernel_derivative_cost:
+    """One velocity of the kernel derivative as vector products or through the matrix S_g,
+    in turn, N = 352-2112 (about two minutes); both cores, so that nothing runs beside it."""
+    output:
+        f"{OUT}/benchmarks/kernel_derivative_cost.csv",
+    log:
+        f"{LOGS}/kernel_derivative_cost.log",
+    benchmark:
+        f"{RUNTIME}/kernel_derivative_cost.tsv"
+    threads: 2
+    conda:
+        ENV
+    shell:
+        "python benchmarks/kernel_derivative_cost.py --out {output} 2> {log}"
 
 
 rule reach:

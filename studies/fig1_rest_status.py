@@ -21,9 +21,8 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from tether import code_version
+from tether.analysis.relaxation import approach_to_rest
 from tether.atomic import atomic_output
 from tether.evolve.files import read_record
 from tether.steady.files import read_attrs
@@ -40,27 +39,11 @@ def budget(run, seconds):
     return seconds
 
 
-def e_folding_time(t, y):
-    """-1 / slope of a log-linear fit of y > 0 against t (inf for a flat y)."""
-    slope = np.polyfit(t, np.log(y), 1)[0]
-    return float(-1.0 / slope) if slope != 0.0 else float("inf")
-
-
 def closing_in(evolve_path, steady_velocity, samples=10):
-    """E-folding times of |U / U_steady - 1| and of the shape-change rate over the second
-    half of the run's time, and the history at ``samples`` times."""
+    """:func:`tether.analysis.relaxation.approach_to_rest` on the run's history."""
     h = read_record(evolve_path).history
-    t = np.asarray(h["time"])
-    gap = np.abs(np.asarray(h["velocity"]) / steady_velocity - 1.0)
-    rate = np.asarray(h["shape_rate"])
-    late = t >= 0.5 * t[-1]
-    pick = np.unique(np.searchsorted(t, np.linspace(t[0], t[-1], samples)).clip(0, len(t) - 1))
-    return dict(fit_from=float(t[late][0]), fit_to=float(t[-1]),
-                velocity_gap_efold=e_folding_time(t[late], gap[late]),
-                shape_rate_efold=e_folding_time(t[late], rate[late]),
-                history=[dict(time=float(t[i]), velocity=float(h["velocity"][i]),
-                              velocity_gap=float(gap[i]), shape_rate=float(rate[i]))
-                         for i in pick])
+    return approach_to_rest(h["time"], h["velocity"], h["shape_rate"], steady_velocity,
+                            samples)
 
 
 def main(argv=None):

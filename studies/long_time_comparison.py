@@ -34,6 +34,7 @@ import sys
 import numpy as np
 
 from tether import code_version
+from tether.analysis.relaxation import e_folding_time
 from tether.atomic import atomic_output
 from tether.evolve.files import read_record
 from tether.evolve.frame import Frame
@@ -66,8 +67,7 @@ def shape_rate_decay(evolve_path, windows=4, fit_span=30.0):
                          steps=int(m.sum()), mean=float(rate[m].mean()),
                          min=float(rate[m].min()), max=float(rate[m].max())))
     m = t > t[-1] - fit_span
-    slope = np.polyfit(t[m], np.log(rate[m]), 1)[0]
-    return dict(windows=rows, efold_time=float(-1.0 / slope), fit_span=fit_span)
+    return dict(windows=rows, efold_time=e_folding_time(t[m], rate[m]), fit_span=fit_span)
 
 
 def compare(evolve_path, steady_path):

@@ -32,7 +32,8 @@ from scipy.optimize import curve_fit  # noqa: E402
 
 from tether import code_version  # noqa: E402
 from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.analysis.spectra import (AGREEMENT, FIXED_POINT_MAX, grid_verdict,  # noqa: E402
+from tether.analysis.spectra import (AGREEMENT, FIXED_POINT_MAX,  # noqa: E402
+                                     eigen_sensitivity, grid_verdict, high_share,
                                      mode_extent, state_rows)
 from tether.atomic import atomic_output  # noqa: E402
 from tether.evolve import remesh, spectral  # noqa: E402
@@ -145,6 +146,12 @@ CONFIRM_DEFAULT = dict(CONFIRM, t_end=0.3, dt_max=1.0, tol=1e-6)
 # small steps without the spectral filter
 CONFIRM_UNFILTERED = dict(CONFIRM, t_end=0.1, filter_order=0)
 FILTER_CHECK = dict(delta=0.93, bo=304.0, N=256, steps=(3e-4, 1e-3, 1e-2), order=36)
+# the map's sensitivity to the filter: at the middle step, the filter scaled by these
+FILTER_STRENGTHS = (0.01, 0.03, 0.1, 0.3)
+# left eigenvectors of the shape operator: (delta, bo, grid sizes)
+ADJOINT = [(0.93, 304.0, (256, 384, 512)), (0.93, 400.0, (768, 1024)),
+           (0.97, 300.0, (280, 560, 840)), (0.97, 490.0, (1408,))]
+ADJOINT_COUNT = 4
 
 
 def filter_check(states, delta, bo, N, steps, order):
@@ -171,9 +178,11 @@ def filter_check(states, delta, bo, N, steps, order):
     c = sb.constraint_functionals(B, r, z, t)[2] @ sb.normal_matrix(t["n_r"], t["n_z"]).T
     e_z = np.concatenate([np.zeros(N), np.ones(N)])
     Pc = eye - np.outer(e_z, c) / (c @ e_z)
-    rows = []
+    rows, sensitivity = [], None
     for h in steps:
         C = np.linalg.solve(eye - 0.5 * h * lin.J, eye + 0.5 * h * lin.J)
+        if h == steps[len(steps) // 2]:
+            sensitivity = filter_sensitivity(DR @ C, Pc, F, h)
         ez = np.concatenate([np.zeros(N), np.ones(N)]) / np.sqrt(N)
         for name, G in (("remeshing", Pc @ DR @ C), ("remeshing and filter", Pc @ F @ DR @ C)):
             mu, V = np.linalg.eig(G)
@@ -185,8 +194,69 @@ def filter_check(states, delta, bo, N, steps, order):
             shift = np.abs(ez @ V[:, lead]) / np.linalg.norm(V[:, lead], axis=0)
             rows.append(dict(h=h, map=name, rates=_complex_list(lam[lead]),
                              shift_overlap=[float(x) for x in shift]))
-    return dict(delta=delta, bo=bo, N=N, order=order, rows=rows,
-                seconds=time.perf_counter() - t0)
+    return dict(delta=delta, bo=bo, N=N, order=order, rows=rows, sensitivity=sensitivity,
+                seconds=time.perf_counter() - t0, version=code_version())
+
+
+def filter_sensitivity(step, Pc, F, h, count=3):
+    """Why the filter F removes the growing modes of the unfiltered step map G = P_c D_R C
+    (``step`` = D_R C): for G's leading modes (right v, left w, unit) the rate log(mu)/h,
+    the condition 1/|w.v|, the shares of v and of w that the filter takes away,
+    |(I - F) v| and |(I - F)^T w|, and the first-order change of the rate when F is
+    applied, Re(dmu / mu) / h with dmu = w^H P_c (F - I) D_R C v / (w^H v); then the
+    leading rates with the filter scaled, P_c (I + s (F - I)) D_R C for s in
+    FILTER_STRENGTHS."""
+    G = Pc @ step
+    mu, V, Wl, cond = eigen_sensitivity(G, count)
+    eye = np.eye(G.shape[0])
+    modes = []
+    for k in range(len(mu)):
+        v, w = V[:, k], Wl[:, k]
+        dmu = (w.conj() @ (Pc @ ((F - eye) @ (step @ v)))) / (w.conj() @ v)
+        modes.append(dict(rate=float(np.log(complex(mu[k])).real / h),
+                          condition=float(cond[k]),
+                          right_removed=float(np.linalg.norm((eye - F) @ v)),
+                          left_removed=float(np.linalg.norm((eye - F).T @ w.conj())),
+                          rate_change=float((dmu / mu[k]).real / h)))
+    scaled = []
+    for strength in FILTER_STRENGTHS:
+        mu_s = np.linalg.eigvals(Pc @ (eye + strength * (F - eye)) @ step)
+        mu_s = mu_s[np.abs(mu_s) > 1e-8]
+        rates = np.sort((np.log(mu_s.astype(complex)) / h).real)[::-1][:count]
+        scaled.append(dict(strength=strength, rates=[float(x) for x in rates]))
+    return dict(h=h, modes=modes, scaled=scaled)
+
+
+def adjoint_check(states, delta, bo, N, count=ADJOINT_COUNT):
+    """Left eigenvectors of the shape operator R = Q^T Pi L Q (normal gauge) for its
+    ``count`` leading eigenvalues: the condition 1/|w.v|, how much of the mode (zeta = Q v)
+    and of the functional that measures its amplitude (Q w) is node-to-node (upper half of
+    the cosine spectrum, :func:`tether.analysis.spectra.high_share`), and where each
+    peaks (arclength fraction from the front pole)."""
+    t0 = time.perf_counter()
+    path = state_path(states, delta, bo)
+    st = read_state(path)
+    B, r, z, _ = sb.state_on_grid(path, st.delta, N)
+    lin = sb.linearise(B, r, z, st.bond)
+    R, Q = sb.reduced_shape_operator(lin)
+    lam, V, Wl, cond = eigen_sensitivity(R, count)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(r), np.diff(z)))])
+    s = s / s[-1]
+    modes = []
+    for k in range(len(lam)):
+        zeta, functional = Q @ V[:, k], Q @ Wl[:, k]
+        modes.append(dict(eigenvalue=[float(lam[k].real), float(lam[k].imag)],
+                          condition=float(cond[k]),
+                          mode_high_share=high_share(zeta),
+                          functional_high_share=high_share(functional),
+                          mode_peak=float(s[np.argmax(np.abs(zeta))]),
+                          functional_peak=float(s[np.argmax(np.abs(functional))])))
+    return dict(delta=delta, bo=bo, N=N, comoving=lin.comoving, modes=modes,
+                seconds=time.perf_counter() - t0, version=code_version())
+
+
+def adjoint_name(delta, bo, N):
+    return f"adjoint_d{delta:g}_bo{bo:g}_N{N}"
 
 
 def pole_gap(r, z):
@@ -237,7 +307,7 @@ def confirm_with_time_stepper(states, delta, bo, N, amplitude, t_end, dt_max, to
                 filter_order=filter_order,
                 predicted=float(sh["eigenvalues"][0].real), fitted_rate=float(p[2]),
                 times=times.tolist(), gap_change=gaps.tolist(), steps=int(state.steps),
-                seconds=time.perf_counter() - t0)
+                seconds=time.perf_counter() - t0, version=code_version())
 
 
 QUADRATURE = dict(delta=0.93, bo=100.0, N=256, panels=((8, 16), (4, 16), (8, 24)))
@@ -256,7 +326,7 @@ def quadrature_check(states, delta, bo, N, panels):
         sh = sb.shape_spectrum(lin, 4)
         rows.append(dict(q=q, n=n, eigenvalues=_complex_list(sh["eigenvalues"]),
                          comoving=lin.comoving, seconds=time.perf_counter() - t0))
-    return dict(delta=delta, bo=bo, N=N, rows=rows)
+    return dict(delta=delta, bo=bo, N=N, rows=rows, version=code_version())
 
 
 def jobs():
@@ -415,6 +485,36 @@ def write_markdown(path, out):
             f"{x[0]:.4g}" + (f"{x[1]:+.3g}i" if abs(x[1]) > 1e-9 else "")
             + (f" ({c:.4f})" if "shift_overlap" in row else "")
             for x, c in zip(row["rates"][:3], row.get("shift_overlap", [0] * 3))) + " |")
+    sens = fc.get("sensitivity")
+    if sens:
+        lines += ["", f"Why the filter removes the growing modes (h = {sens['h']:g}): for the "
+                  "leading modes of the unfiltered map G = P_c D_R C, the condition 1/|w.v| "
+                  "(v, w the unit right and left eigenvectors), what the filter takes from v and "
+                  "from w (|(I - F) v|, |(I - F)^T w|), and the rate change that first-order "
+                  "perturbation theory predicts for the filter:", "",
+                  "| rate | condition | removed from v | removed from w | predicted change |",
+                  "|---|---|---|---|---|"]
+        for m in sens["modes"]:
+            lines.append(f"| {m['rate']:.4g} | {m['condition']:.3g} | {m['right_removed']:.2e} "
+                         f"| {m['left_removed']:.3f} | {m['rate_change']:.3g} |")
+        lines += ["", "Leading rates with the filter scaled by s, P_c (I + s (F - I)) D_R C: "
+                  + "; ".join(f"s = {x['strength']:g}: " + ", ".join(f"{y:.4g}" for y in x["rates"])
+                              for x in sens["scaled"]) + "."]
+    if out.get("adjoint"):
+        lines += ["", "Left eigenvectors of the shape operator (normal gauge): the condition "
+                  "1/|w.v| of each leading eigenvalue, the node-to-node share (upper half of the "
+                  "cosine spectrum) of the mode zeta and of the functional w that measures its "
+                  "amplitude, and where each peaks (arclength fraction from the front pole):", "",
+                  "| Delta | Bo | N | eigenvalue | condition | mode: node-to-node share | "
+                  "w: node-to-node share | mode peak | w peak |", "|---|---|---|---|---|---|---|---|---|"]
+        for name, res in out["adjoint"].items():
+            for m in res["modes"]:
+                lam = m["eigenvalue"]
+                lines.append(f"| {res['delta']:g} | {res['bo']:g} | {res['N']} | {lam[0]:.4g}"
+                             + (f"{lam[1]:+.3g}i" if abs(lam[1]) > 1e-9 else "")
+                             + f" | {m['condition']:.3g} | {m['mode_high_share']:.1e} | "
+                             f"{m['functional_high_share']:.4f} | {m['mode_peak']:.3f} | "
+                             f"{m['functional_peak']:.3f} |")
     qc = out["quadrature"]
     lines += ["", f"Quadrature check at ({qc['delta']:g}, {qc['bo']:g}), N = {qc['N']}: leading "
               "eigenvalues with q grid intervals and n Gauss-Legendre nodes per panel:", "",
@@ -445,7 +545,7 @@ def main(argv=None):
                    "(default: OUT without .json + '_parts')")
     p.add_argument("--only", nargs="*", default=None, help="DELTA:BO:N:GAUGE parts to compute "
                    "(or confirm, confirm_default, confirm_unfiltered, quadrature, "
-                   "filter_check); no summary")
+                   "filter_check, adjoint_d<DELTA>_bo<BO>_N<N>); no summary")
     p.add_argument("--summarize", action="store_true", help="compute nothing: summarize the "
                    "parts present (the missing ones are listed as not computed)")
     a = p.parse_args(argv)
@@ -482,6 +582,20 @@ def main(argv=None):
         res = filter_check(a.states, **FILTER_CHECK)
         with atomic_output(filt_path) as tmp, open(tmp, "w") as f:
             json.dump(res, f)
+    adjoint = {}
+    for delta, bo, Ns in ADJOINT:
+        for N in Ns:
+            name = adjoint_name(delta, bo, N)
+            path = parts_dir / f"{name}.json"
+            if (a.only is None or name in a.only) and not path.exists() and not a.summarize:
+                res = adjoint_check(a.states, delta, bo, N)
+                with atomic_output(path) as tmp, open(tmp, "w") as f:
+                    json.dump(res, f)
+                print(f"[stability] {name}: conditions " + ", ".join(
+                    f"{m['condition']:.2g}" for m in res["modes"]) + f"  {res['seconds']:.0f} s",
+                    file=sys.stderr, flush=True)
+            if path.exists():
+                adjoint[name] = _load(path)
     confirm = {}
     for key, kw in (("confirm", CONFIRM), ("confirm_default", CONFIRM_DEFAULT),
                     ("confirm_unfiltered", CONFIRM_UNFILTERED)):
@@ -510,6 +624,7 @@ def main(argv=None):
                measured={f"{k[0]:g}:{k[1]:g}": v for k, v in MEASURED.items()},
                sphere=sphere_check(), rows=summary_rows(parts), confirm=confirm,
                missing=missing, quadrature=_load(quad_path), filter_check=_load(filt_path),
+               adjoint=adjoint,
                parts={part_name(*k): v for k, v in parts.items()})
     with atomic_output(out_path) as tmp, open(tmp, "w") as f:
         json.dump(out, f, indent=1)

@@ -1,5 +1,8 @@
 """The verdict on a stationary state's spectra across grids (tether.analysis.spectra)."""
-from tether.analysis.spectra import grid_verdict, spectrum_summary, state_rows
+import numpy as np
+
+from tether.analysis.spectra import (eigen_sensitivity, grid_verdict, high_share,
+                                     spectrum_summary, state_rows)
 
 
 def row(N, lead, slow, unstable=1, comoving=1e-6, delta=0.97, bo=490.0):
@@ -70,3 +73,35 @@ def test_mode_extent_of_a_smooth_bump_and_of_a_grid_oscillation():
     # a node-to-node oscillation is all in the upper half of the spectrum
     _, high = mode_extent(r, z, (-1.0) ** np.arange(401) * bump)
     assert high > 0.95
+
+
+def test_high_share_of_a_node_to_node_oscillation_and_of_a_smooth_function():
+    n = 200
+    j = np.arange(n)
+    assert high_share((-1.0) ** j) > 0.99
+    assert high_share((-1.0) ** j * np.exp(-((j - 180) / 6.0) ** 2)) > 0.99   # localised
+    assert high_share(np.cos(np.pi * (j + 0.5) * 3 / n)) < 1e-20                # DCT mode 3
+    assert high_share(np.exp(-((j - 100) / 30.0) ** 2)) < 1e-12
+
+
+def test_eigen_sensitivity_of_a_non_normal_matrix():
+    # [[a, c], [0, b]]: for lam = a, v = (1, 0) and w ~ (1, c / (a - b)), so the condition
+    # is sqrt(1 + (c / (a - b))^2); a normal matrix has condition 1
+    a, b, c = 3.0, 1.0, 40.0
+    lam, V, Wl, cond = eigen_sensitivity(np.array([[a, c], [0.0, b]]), 2)
+    assert np.allclose(lam.real, [a, b])
+    assert np.allclose(cond, np.hypot(1.0, c / (a - b)), rtol=1e-12)
+    A = np.array([[a, c], [0.0, b]])
+    for k in range(2):
+        assert np.allclose(A @ V[:, k], lam[k] * V[:, k])
+        assert np.allclose(Wl[:, k].conj() @ A, lam[k] * Wl[:, k].conj())
+    rng = np.random.default_rng(1)
+    S = rng.standard_normal((6, 6))
+    _, _, _, cond = eigen_sensitivity(S + S.T, 3)
+    assert np.allclose(cond, 1.0, rtol=1e-10)
+    # the predicted shift (w^H E v) / (w^H v) for a small E
+    E = 1e-7 * rng.standard_normal((2, 2))
+    lam2 = eigen_sensitivity(A + E, 1)[0][0]
+    _, V, Wl, _ = eigen_sensitivity(A, 1)
+    shift = (Wl[:, 0].conj() @ E @ V[:, 0]) / (Wl[:, 0].conj() @ V[:, 0])
+    assert abs((lam2 - a) - shift) < 1e-3 * abs(shift)

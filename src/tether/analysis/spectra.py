@@ -9,6 +9,7 @@ grid where the state is a fixed point, so the verdict compares the two finest su
 (docs/stability.md, "Convergence").
 """
 import numpy as np
+import scipy.linalg
 from scipy.fft import dct
 
 FIXED_POINT_MAX = 1e-3   # co-moving velocity / |U| below which a grid's state is a fixed point
@@ -72,6 +73,33 @@ def mode_extent(r, z, zeta, level=0.5):
     peak = int(np.argmax(a))
     wide = np.nonzero(a >= level * a[peak])[0]
     half_width = float(np.max(np.abs(s[wide] - s[peak])))
-    c = dct(zeta, type=2, norm="ortho")
-    high_share = float(np.sum(c[len(c) // 2:] ** 2) / np.sum(c ** 2))
-    return half_width, high_share
+    return half_width, high_share(zeta)
+
+
+def high_share(values):
+    """The share of the energy of ``values`` (over the node index) in the upper half of
+    their cosine spectrum (DCT-II, orthonormal): near 1 for a node-to-node oscillation,
+    tiny for a function resolved by many nodes (complex values: both parts).  On the grid
+    theta_j = (j + 1/2) pi / N of the time stepper the DCT-II is the cosine series of an
+    even function such as a normal displacement.  The transform is orthogonal, so the
+    same number measures a functional on node values (a left eigenvector): its weight on
+    the upper half of the spectrum of what it is applied to."""
+    v = np.asarray(values)
+    energy = dct(v.real.astype(float), type=2, norm="ortho") ** 2
+    if np.iscomplexobj(v):
+        energy = energy + dct(v.imag.astype(float), type=2, norm="ortho") ** 2
+    return float(np.sum(energy[len(energy) // 2:]) / np.sum(energy))
+
+
+def eigen_sensitivity(A, count):
+    """The ``count`` eigenvalues of the square matrix A with the largest real parts, with
+    unit right and left eigenvectors (columns of V and Wl: A v = lam v, w^H A = lam w^H) and
+    the condition number 1 / |w^H v| of each eigenvalue: a perturbation E of A moves lam
+    by about (w^H E v) / (w^H v), so a large condition whose w lives where v does not
+    says that lam is set by what A does to the part of the space that w reads."""
+    lam, vl, vr = scipy.linalg.eig(np.asarray(A), left=True, right=True)
+    order = np.argsort(-lam.real)[:count]
+    V = vr[:, order] / np.linalg.norm(vr[:, order], axis=0)
+    Wl = vl[:, order] / np.linalg.norm(vl[:, order], axis=0)
+    condition = 1.0 / np.abs(np.sum(Wl.conj() * V, axis=0))
+    return lam[order], V, Wl, condition

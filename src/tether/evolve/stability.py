@@ -240,6 +240,25 @@ def _sorted(lam, vec, count):
     return lam[order], vec[:, order]
 
 
+def _reduce(lin, C):
+    n_z = lin.terms["n_z"]
+    c = C[2]
+    Pi = np.eye(lin.N) - np.outer(n_z, c) / (c @ n_z)
+    Q, _ = null_space_basis(C)
+    PL = Pi @ lin.L
+    return Q.T @ PL @ Q, Q, PL
+
+
+def reduced_shape_operator(lin):
+    """(R, Q): the shape dynamics with the neutral modes removed, R = Q^T Pi L Q, and the
+    orthonormal basis Q (N, N - rank) of the physical normal displacements (module
+    docstring).  A right eigenvector y of R is the displacement zeta = Q y; a left one,
+    the functional zeta -> (Q y_l) . zeta that measures the mode's amplitude."""
+    C = constraint_functionals(lin.B, lin.r, lin.z, lin.terms)
+    reduced, Q, _ = _reduce(lin, C)
+    return reduced, Q
+
+
 def shape_spectrum(lin, count=8):
     """Leading eigenvalues of the shape dynamics with the neutral modes removed.
 
@@ -258,11 +277,9 @@ def shape_spectrum(lin, count=8):
     L = lin.L
     n_z = terms["n_z"]
     C = constraint_functionals(B, lin.r, lin.z, terms)
-    c = C[2]
-    Pi = np.eye(B.N) - np.outer(n_z, c) / (c @ n_z)
-    Q, rank = null_space_basis(C)
-    PL = Pi @ L
-    lam, y = np.linalg.eig(Q.T @ PL @ Q)
+    reduced, Q, PL = _reduce(lin, C)
+    rank = B.N - Q.shape[1]
+    lam, y = np.linalg.eig(reduced)
     lam, y = _sorted(lam, y, count)
     vec = Q @ y
     # the neutral modes of Pi L
