@@ -171,7 +171,7 @@ rule step_profile:
 
 rule kernel_derivative_cost:
     """One velocity of the kernel derivative as vector products or through the matrix S_g,
-    in turn, N = 352-2112 (about two minutes); both cores, so that nothing runs beside it."""
+    in turn, N = 352-2112 (about 75 s); both cores, so that nothing runs beside it."""
     output:
         f"{OUT}/benchmarks/kernel_derivative_cost.csv",
     log:

@@ -2,8 +2,8 @@
 #
 #   snakemake --cores 2 stability_spectra
 #
-# The spectra at (0.97, 490) on N = 1408 and 1760 take 1 and 1.8 hours on one core (N
-# single-layer assemblies each), the whole study about 5.3 hours; each spectrum is kept under
+# The spectrum at (0.97, 490) on N = 2112 takes 1.4 hours on one core beside another job
+# (N single-layer velocities), the whole study about 4 hours; each spectrum is kept under
 # benchmarks/stability_spectra_parts/ of the run directory as soon as it is done, so an
 # interrupted run resumes there (the parts are not rule outputs: a forced rerun keeps them).
 
