@@ -135,7 +135,7 @@ def grid_velocity(B, r, z, Df):
     Applied as products with vectors (traction to the GL nodes, single layer, back to the
     grid), not through the matrix S_g of :func:`grid_single_layer`: forming S_g costs
     O(N^3) against the assembly's O(N^2), and :func:`kernel_derivative` needs one velocity
-    per direction (BENCHMARKS.md, "kernel derivative")."""
+    per direction (BENCHMARKS.md section 7, "The cost of a spectrum")."""
     M = B.M
     traction_gl = np.concatenate([B.Es0 @ Df[:B.N], B.Ec0 @ Df[B.N:]])
     u_gl = single_layer_matrix(meridian(B, r, z)) @ traction_gl
