@@ -56,6 +56,6 @@ def seed_of(wildcards):
 
 
 
-# the linear stability study's result (target studies, about 5 hours): Fig. 1 and the
+# the linear stability study's result (target studies, about 4 hours): Fig. 1 and the
 # write-up quote it when it is there, without making it an input
 STABILITY_JSON = f"{OUT}/benchmarks/stability_spectra.json"

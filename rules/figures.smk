@@ -74,7 +74,7 @@ rule fig1_dynamics:
         pdf=f"{OUT}/figures/fig1_dynamics.pdf",
         png=f"{OUT}/figures/fig1_dynamics.png",
     params:
-        # the stability study's committed result (target studies, about 5 hours): read if
+        # the stability study's committed result (target studies, about 4 hours): read if
         # present, not an input, so that the default run does not recompute it
         stability=f"--stability {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
     log:

@@ -537,6 +537,17 @@ def _load(path):
         return json.load(f)
 
 
+def _compute_once(path, wanted, compute):
+    """compute() written to ``path`` (atomically) if ``wanted`` and not there yet; returns
+    the result, or None when nothing was computed (an interrupted study resumes)."""
+    if not wanted or path.exists():
+        return None
+    res = compute()
+    with atomic_output(path) as tmp, open(tmp, "w") as f:
+        json.dump(res, f)
+    return res
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--states", required=True)
@@ -570,27 +581,21 @@ def main(argv=None):
         print(f"[stability] ({delta:g}, {bo:g}) N = {N} {gauge}: " + ", ".join(
             f"{x[0]:.5g}{x[1]:+.2g}i" for x in lam[:4]) + f"  co-moving {res['comoving']:.1e}"
             f"  {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+    def wanted(key):
+        return not a.summarize and (a.only is None or key in a.only)
+
     quad_path = parts_dir / "quadrature.json"
-    if (a.only is None or "quadrature" in a.only) and not quad_path.exists() \
-            and not a.summarize:
-        res = quadrature_check(a.states, **QUADRATURE)
-        with atomic_output(quad_path) as tmp, open(tmp, "w") as f:
-            json.dump(res, f)
+    _compute_once(quad_path, wanted("quadrature"), lambda: quadrature_check(a.states, **QUADRATURE))
     filt_path = parts_dir / "filter_check.json"
-    if (a.only is None or "filter_check" in a.only) and not filt_path.exists() \
-            and not a.summarize:
-        res = filter_check(a.states, **FILTER_CHECK)
-        with atomic_output(filt_path) as tmp, open(tmp, "w") as f:
-            json.dump(res, f)
+    _compute_once(filt_path, wanted("filter_check"), lambda: filter_check(a.states, **FILTER_CHECK))
     adjoint = {}
     for delta, bo, Ns in ADJOINT:
         for N in Ns:
             name = adjoint_name(delta, bo, N)
             path = parts_dir / f"{name}.json"
-            if (a.only is None or name in a.only) and not path.exists() and not a.summarize:
-                res = adjoint_check(a.states, delta, bo, N)
-                with atomic_output(path) as tmp, open(tmp, "w") as f:
-                    json.dump(res, f)
+            res = _compute_once(path, wanted(name),
+                                lambda: adjoint_check(a.states, delta, bo, N))
+            if res is not None:
                 print(f"[stability] {name}: conditions " + ", ".join(
                     f"{m['condition']:.2g}" for m in res["modes"]) + f"  {res['seconds']:.0f} s",
                     file=sys.stderr, flush=True)
@@ -600,16 +605,13 @@ def main(argv=None):
     for key, kw in (("confirm", CONFIRM), ("confirm_default", CONFIRM_DEFAULT),
                     ("confirm_unfiltered", CONFIRM_UNFILTERED)):
         path = parts_dir / f"{key}.json"
-        if (a.only is None or key in a.only) and not path.exists() and not a.summarize:
-            res = confirm_with_time_stepper(a.states, **kw)
-            with atomic_output(path) as tmp, open(tmp, "w") as f:
-                json.dump(res, f)
+        res = _compute_once(path, wanted(key), lambda: confirm_with_time_stepper(a.states, **kw))
+        if res is not None:
             print(f"[stability] {key}: time stepper from the perturbed state, fitted rate "
                   f"{res['fitted_rate']:.4g} (predicted {res['predicted']:.4g}), "
                   f"{res['steps']} steps, {res['seconds']:.0f} s", file=sys.stderr, flush=True)
         if a.only is None:
-            with open(path) as f:
-                confirm[key] = json.load(f)
+            confirm[key] = _load(path)
     if a.only is not None:
         return 0
     parts, missing = {}, []
