@@ -44,6 +44,24 @@ class RigidTraction:
     n_unknowns: int
 
 
+def deflation(mer):
+    """(alpha, W, n) of the rank-one deflation of the meridian ``mer`` (module docstring):
+    the quadrature weights W and the normal n stacked [r; z]."""
+    nr, nz = mer.normal
+    w = (2.0 * np.pi * mer.r * mer.ds).ravel()
+    area = float(np.sum(w))
+    alpha = (2.0 / 3.0) * np.sqrt(area / (4.0 * np.pi)) / area
+    return alpha, np.concatenate([w, w]), np.concatenate([nr.ravel(), nz.ravel()])
+
+
+def deflated_single_layer(mer, S=None):
+    """(S + alpha n (W n)^T, W, n) of the meridian ``mer``: the deflated single layer, the
+    quadrature weights and the normal, stacked [r; z]."""
+    S = single_layer_matrix(mer) if S is None else S
+    alpha, weights, normal = deflation(mer)
+    return S + alpha * np.outer(normal, weights * normal), weights, normal
+
+
 class ResistanceOperator:
     """LU factorisation of the deflated, equilibrated single layer of one shape."""
 
@@ -51,13 +69,7 @@ class ResistanceOperator:
         self.mer = mer
         self.S = single_layer_matrix(mer) if S is None else S
         N = mer.n_nodes
-        nr, nz = mer.normal
-        w = (2.0 * np.pi * mer.r * mer.ds).ravel()
-        self.weights = np.concatenate([w, w])
-        self.normal = np.concatenate([nr.ravel(), nz.ravel()])
-        area = float(np.sum(w))
-        alpha = (2.0 / 3.0) * np.sqrt(area / (4.0 * np.pi)) / area
-        deflated = self.S + alpha * np.outer(self.normal, self.weights * self.normal)
+        deflated, self.weights, self.normal = deflated_single_layer(mer, self.S)
         self.row_scale = 1.0 / np.max(np.abs(deflated), axis=1)
         scaled = deflated * self.row_scale[:, None]
         self.col_scale = 1.0 / np.max(np.abs(scaled), axis=0)

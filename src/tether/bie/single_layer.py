@@ -231,6 +231,57 @@ def _add_graded(p, r0, z0, u_star, first, logsplit, rr_row, rz_row, r, z, dr, dz
 
 
 @jit
+def _add_source_panel(p, r0, z0, self_panel, u_self, rr_row, rz_row, r, z, dr, dz, ddr,
+                      ddz, speed, plen, x, w, bw, xq, wq, wlogq, eta_far, basis):
+    """Add the contribution of source panel p to the two rows of the target (r0, z0)
+    (unscaled: without the -1/(8 pi) prefactor)."""
+    n = x.shape[0]
+    N = r.shape[0] * n
+    base = p * n
+    if p == self_panel:
+        _basis(u_self, x, bw, basis)
+        sp = np.hypot(_interp(dr[p], basis), _interp(dz[p], basis))
+        first = 2.0
+        if r0 > 0.0:
+            first = min(first, C_AXIS * r0 / sp)
+        _add_graded(p, r0, z0, u_self, first, True, rr_row, rz_row, r, z, dr, dz,
+                    x, bw, xq, wq, wlogq, basis, N)
+        return
+    dmin2 = np.inf
+    for j in range(n):
+        d2 = (r[p, j] - r0) ** 2 + (z[p, j] - z0) ** 2
+        if d2 < dmin2:
+            dmin2 = d2
+    h = plen[p]
+    if dmin2 >= (eta_far * h) ** 2:
+        for j in range(n):
+            mzz, mzr, mrz, mrr = ring_kernel(r0, z0, r[p, j], z[p, j])
+            c = w[j] * speed[p, j]
+            col = base + j
+            rr_row[col] += mrr * c
+            rr_row[N + col] += mrz * c
+            rz_row[col] += mzr * c
+            rz_row[N + col] += mzz * c
+        return
+    u_star = _closest_point(p, r0, z0, r, z, dr, dz, ddr, ddz, x, bw, basis)
+    _basis(u_star, x, bw, basis)
+    rs = _interp(r[p], basis)
+    zs = _interp(z[p], basis)
+    sp = np.hypot(_interp(dr[p], basis), _interp(dz[p], basis))
+    dist = np.hypot(rs - r0, zs - z0)
+    if dist <= 1e-13 * h:
+        # the target lies on this panel although it is not one of its nodes
+        first = 2.0
+        if r0 > 0.0:
+            first = min(first, C_AXIS * r0 / sp)
+        _add_graded(p, rs, zs, u_star, first, True, rr_row, rz_row, r, z, dr, dz,
+                    x, bw, xq, wq, wlogq, basis, N)
+    else:
+        _add_graded(p, r0, z0, u_star, dist / sp, False, rr_row, rz_row, r, z, dr, dz,
+                    x, bw, xq, wq, wlogq, basis, N)
+
+
+@jit
 def target_rows(r0, z0, self_panel, u_self, rr_row, rz_row, r, z, dr, dz, ddr, ddz,
                 speed, plen, x, w, bw, xq, wq, wlogq, eta_far):
     """Fill the velocity rows (u_r, u_z) at the target (r0, z0) against all node values.
@@ -243,51 +294,32 @@ def target_rows(r0, z0, self_panel, u_self, rr_row, rz_row, r, z, dr, dz, ddr, d
     N = n_panels * n
     basis = np.empty(n)
     for p in range(n_panels):
-        base = p * n
-        if p == self_panel:
-            _basis(u_self, x, bw, basis)
-            sp = np.hypot(_interp(dr[p], basis), _interp(dz[p], basis))
-            first = 2.0
-            if r0 > 0.0:
-                first = min(first, C_AXIS * r0 / sp)
-            _add_graded(p, r0, z0, u_self, first, True, rr_row, rz_row, r, z, dr, dz,
-                        x, bw, xq, wq, wlogq, basis, N)
-            continue
-        dmin2 = np.inf
-        for j in range(n):
-            d2 = (r[p, j] - r0) ** 2 + (z[p, j] - z0) ** 2
-            if d2 < dmin2:
-                dmin2 = d2
-        h = plen[p]
-        if dmin2 >= (eta_far * h) ** 2:
-            for j in range(n):
-                mzz, mzr, mrz, mrr = ring_kernel(r0, z0, r[p, j], z[p, j])
-                c = w[j] * speed[p, j]
-                col = base + j
-                rr_row[col] += mrr * c
-                rr_row[N + col] += mrz * c
-                rz_row[col] += mzr * c
-                rz_row[N + col] += mzz * c
-            continue
-        u_star = _closest_point(p, r0, z0, r, z, dr, dz, ddr, ddz, x, bw, basis)
-        _basis(u_star, x, bw, basis)
-        rs = _interp(r[p], basis)
-        zs = _interp(z[p], basis)
-        sp = np.hypot(_interp(dr[p], basis), _interp(dz[p], basis))
-        dist = np.hypot(rs - r0, zs - z0)
-        if dist <= 1e-13 * h:
-            # the target lies on this panel although it is not one of its nodes
-            first = 2.0
-            if r0 > 0.0:
-                first = min(first, C_AXIS * r0 / sp)
-            _add_graded(p, rs, zs, u_star, first, True, rr_row, rz_row, r, z, dr, dz,
-                        x, bw, xq, wq, wlogq, basis, N)
-        else:
-            _add_graded(p, r0, z0, u_star, dist / sp, False, rr_row, rz_row, r, z, dr, dz,
-                        x, bw, xq, wq, wlogq, basis, N)
+        _add_source_panel(p, r0, z0, self_panel, u_self, rr_row, rz_row, r, z, dr, dz,
+                          ddr, ddz, speed, plen, x, w, bw, xq, wq, wlogq, eta_far, basis)
     for k in range(2 * N):
         rr_row[k] *= -INV8PI
         rz_row[k] *= -INV8PI
+
+
+@pjit
+def _assemble_panel(S, q, r, z, dr, dz, ddr, ddz, speed, plen, x, w, bw, xq, wq, wlogq,
+                    eta_far):
+    """The columns of source panel q for every node target (the rest of S untouched)."""
+    n_panels, n = r.shape
+    N = n_panels * n
+    for i in prange(N):
+        p = i // n
+        j = i % n
+        rr_row = np.zeros(2 * N)
+        rz_row = np.zeros(2 * N)
+        basis = np.empty(n)
+        _add_source_panel(q, r[p, j], z[p, j], p, x[j], rr_row, rz_row, r, z, dr, dz,
+                          ddr, ddz, speed, plen, x, w, bw, xq, wq, wlogq, eta_far, basis)
+        for k in range(n):
+            S[i, q * n + k] = -INV8PI * rr_row[q * n + k]
+            S[i, N + q * n + k] = -INV8PI * rr_row[N + q * n + k]
+            S[N + i, q * n + k] = -INV8PI * rz_row[q * n + k]
+            S[N + i, N + q * n + k] = -INV8PI * rz_row[N + q * n + k]
 
 
 @pjit
@@ -332,6 +364,33 @@ def single_layer_matrix(mer):
     S = np.empty((2 * N, 2 * N))
     _assemble(S, *geo.args())
     return S
+
+
+def single_layer_panel_columns(mer, panel, out=None):
+    """The columns of S for the density on one source panel: (2N, 2n), columns [Df_r at
+    the panel's nodes, Df_z at them], rows [u_r; u_z] at all nodes (the geometric
+    derivative of S along a node of that panel changes only these columns and the node's
+    own rows)."""
+    geo = Geometry(mer)
+    N, n = mer.n_nodes, mer.n
+    S = np.zeros((2 * N, 2 * N)) if out is None else out
+    _assemble_panel(S, int(panel), *geo.args())
+    cols = np.concatenate([np.arange(panel * n, (panel + 1) * n),
+                           N + np.arange(panel * n, (panel + 1) * n)])
+    return S[:, cols]
+
+
+def single_layer_rows(mer, node, position=None):
+    """The two rows (u_r, u_z) of S at the target node ``node`` (flat index), or with the
+    target moved to ``position`` = (r0, z0) on the same panel: (2, 2N)."""
+    geo = Geometry(mer)
+    n = mer.n
+    N = mer.n_nodes
+    p, j = divmod(int(node), n)
+    r0, z0 = (mer.r.ravel()[node], mer.z.ravel()[node]) if position is None else position
+    rows = np.zeros((2, 2 * N))
+    target_rows(float(r0), float(z0), p, geo.x[j], rows[0], rows[1], *geo.args())
+    return rows
 
 
 def single_layer_velocity(mer, density, points):

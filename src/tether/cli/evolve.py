@@ -52,6 +52,18 @@ SECONDS_MAX, STEPS_MAX = 1e9, 10 ** 9
 #: --scheme: the names of tether.evolve.scheme.SCHEMES (spelled here so that the parser
 #: needs no numpy; tests/test_evolve_scheme.py checks they agree)
 SCHEME_NAMES, DEFAULT_SCHEME = ("ros2", "ros34pw2"), "ros2"
+#: --discretisation: the Fourier grid (tether.evolve) or the collocation panels
+#: (tether.dynamics)
+DISCRETISATIONS = ("grid", "panels")
+#: defaults of the grid-only options (None on the command line: not given)
+GRID_DEFAULTS = dict(grid=128, max_grid=640, filter_order=36)
+#: --dt-max: at most 1 on the grid (its Rosenbrock-W steps stay below ~4e-3 near a thin
+#: tether), at most 1e6 on panels, where the BDF steps grow with the drainage time
+#: scale (~1e3 near rest); the panels' default cap
+DT_MAX_GRID, DT_MAX_PANELS, DT_MAX_DEFAULT = 1.0, 1e6, 1e4
+#: --mesh-tol in [1e-13, 1e-4] as tether steady's; --max-panels up to 2000 (a dense
+#: single layer of 64,000 unknowns)
+MESH_TOL_MIN, MESH_TOL_MAX, MAX_PANELS = 1e-13, 1e-4, 2000
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -67,6 +79,16 @@ def _times(text):
     if not out or any(not math.isfinite(t) or not 0 <= t <= T_END_MAX for t in out):
         raise argparse.ArgumentTypeError(f"{what}, got {text!r}")
     return out
+
+
+def _dt_max(text):
+    """--dt-max: its range depends on --discretisation, checked again in check_arguments."""
+    try:
+        return real_in("--dt-max", 0.0, DT_MAX_PANELS, low_open=True)(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(
+            f"--dt-max must be a finite number in (0, {DT_MAX_GRID:g}] on the grid or "
+            f"(0, {DT_MAX_PANELS:g}] on panels, got {text!r}")
 
 
 def add_parser(subparsers):
@@ -99,17 +121,33 @@ def add_parser(subparsers):
                    help="stationarity: relative shape-change rate max |(u - U e_z).n| "
                    "kappa_max per unit time, kappa_max the larger principal curvature "
                    "in (0, 1] (default 1e-3); both criteria must hold")
+    p.add_argument("--discretisation", choices=DISCRETISATIONS, default="grid",
+                   help="grid: the Fourier grid with Rosenbrock-W steps (the default); "
+                   "panels: the stationary solver's Gauss-Legendre panels with implicit "
+                   "variable-order BDF steps, whose steps grow to the time scale of the "
+                   "drainage toward rest (docs/dynamics.md)")
     p.add_argument("--grid", type=int_in("--grid", GRID_MIN, GRID_MAX, multiple_of=8),
-                   default=128, help=f"initial Fourier grid size N, a multiple of 8 in "
-                   f"[{GRID_MIN}, {GRID_MAX}], at most --max-grid (adapted; default 128)")
+                   default=None, help=f"grid only: initial Fourier grid size N, a multiple "
+                   f"of 8 in [{GRID_MIN}, {GRID_MAX}], at most --max-grid (adapted; "
+                   "default 128)")
     p.add_argument("--max-grid", type=int_in("--max-grid", GRID_MIN, GRID_MAX),
-                   default=640, help=f"refuse shapes needing a larger grid, in [{GRID_MIN}, "
-                   f"{GRID_MAX}] (default 640)")
-    p.add_argument("--dt-max", type=real_in("--dt-max", 0.0, 1.0, low_open=True),
-                   default=None, help="cap on the time step, in (0, 1] (default none); the Rosenbrock-W steps grow "
-                   "unstable near a thin tether's rear pole beyond ~5e-4 at Bo ~ 500")
+                   default=None, help=f"grid only: refuse shapes needing a larger grid, in "
+                   f"[{GRID_MIN}, {GRID_MAX}] (default 640)")
+    p.add_argument("--dt-max", type=_dt_max,
+                   default=None, help="cap on the time step, in (0, 1] on the grid, (0, "
+                   f"{DT_MAX_PANELS:g}] on panels (default none, panels {DT_MAX_DEFAULT:g})")
+    p.add_argument("--mesh-tol", type=real_in("--mesh-tol", MESH_TOL_MIN, MESH_TOL_MAX),
+                   default=1e-10, help="panels only: panel refinement, Legendre tails of "
+                   f"psi, H, gamma, in [{MESH_TOL_MIN:g}, {MESH_TOL_MAX:g}] (default 1e-10, "
+                   "as tether steady)")
+    p.add_argument("--max-panels", type=int_in("--max-panels", 4, MAX_PANELS), default=300,
+                   help=f"panels only: refuse shapes needing more panels, in [4, "
+                   f"{MAX_PANELS}] (default 300)")
+    p.add_argument("--max-order", type=int_in("--max-order", 1, 5), default=5,
+                   help="panels only: highest BDF order, in [1, 5] (default 5; orders 1-2 "
+                   "are L-stable, 3-5 stable in a sector around the negative real axis)")
     p.add_argument("--filter-order", type=int_in("--filter-order", 0, FILTER_ORDER_MAX),
-                   default=36,
+                   default=None,
                    help="order p of the exponential filter exp(-36 (k/N)^p) applied to r, z "
                    "after each remeshing (default 36: removes the top ~10 %% of the modes; "
                    "16 damps from ~0.6 N and keeps steps of 1e-3 stable at the rear pole of "
@@ -138,13 +176,14 @@ def add_parser(subparsers):
     return p
 
 
-def check_initial(initial):
+def check_initial(initial, panels=False):
     """``initial`` as the run records it ('prolate' or the resolved path of a tether steady
     or tether evolve file), or InputError naming --initial and what it accepts."""
     if initial == "prolate":
         return initial
     import h5py
 
+    from ..dynamics.files import FORMAT as PANEL_FORMAT
     from ..evolve.files import FORMAT as EVOLVE_FORMAT
     from ..steady.files import FORMAT as STEADY_FORMAT
 
@@ -158,22 +197,36 @@ def check_initial(initial):
             fmt = f.attrs.get("format")
     except OSError as exc:
         raise InputError(f"{what}; {initial} is not an HDF5 file ({exc})")
-    if fmt not in (STEADY_FORMAT, EVOLVE_FORMAT):
+    if fmt == PANEL_FORMAT and not panels:
+        raise InputError(f"--initial {initial} is a panel run: continue it with "
+                         f"--discretisation panels")
+    if fmt not in (STEADY_FORMAT, EVOLVE_FORMAT, PANEL_FORMAT):
         raise InputError(f"{what}; {initial} has format {fmt!r}")
     return str(path.resolve())
 
 
 def check_arguments(args):
     """The checks argparse cannot make alone, before anything is computed or written."""
+    check_output_path("--out", args.out)
+    if args.discretisation == "panels":
+        return check_initial(args.initial, panels=True)
+    for name, value in GRID_DEFAULTS.items():
+        if getattr(args, name) is None:
+            setattr(args, name, value)
+    if args.dt_max is not None and args.dt_max > DT_MAX_GRID:
+        raise InputError(f"--dt-max must be in (0, {DT_MAX_GRID:g}] on the grid, got "
+                         f"{args.dt_max:g}")
     if args.grid > args.max_grid:
         raise InputError(f"--grid must be at most --max-grid ({args.max_grid}), got "
                          f"{args.grid}")
-    check_output_path("--out", args.out)
     return check_initial(args.initial)
 
 
 def run(args):
     initial = check_arguments(args)
+    if args.discretisation == "panels":
+        from . import evolve_panels
+        return evolve_panels.run(args, initial)
     import numpy as np
 
     from ..evolve.files import read_record, write_record

@@ -1,0 +1,95 @@
+r"""Linear stability of a stationary state on the collocation panels: the generalised
+eigenproblem of the linearised step equations.
+
+About a stationary state X* (co-moving velocity w = 0, traction t* = U t_rig) a small
+perturbation e^{lambda t} (dX, dt) of the unknowns and the traction obeys the linearised
+equations of :mod:`tether.dynamics.step` with the time derivative of the node positions
+x' = lambda dx:
+
+    A dX + B dt + C lambda zeta = 0,
+    S~ dt + K dX - D dX - lambda zeta n = 0,          zeta = n . dx,
+
+A the collocation Jacobian at fixed traction (U's column through t_rig), B = dF/dt,
+C = dF/dw_n (the membrane flux equation), D the flux's part of the velocity
+(F / r along tau), K the single layer's shape derivative applied to t*
+(:mod:`tether.dynamics.kernel`, central differences) and S~ the deflated single layer.
+Only zeta, the normal displacement at the M nodes, carries lambda, so with L0 the matrix
+of lambda = 0 (the Newton matrix of an infinitely long step: the stationary problem's
+exact Jacobian)
+
+    G zeta = zeta / lambda,      G = -P L0^-1 [C; -n],      P: (dX, dt) -> zeta,
+
+an M x M standard eigenproblem (M solves with the factorised L0).  The front pole's frame,
+the arclength parametrisation and the area and volume conditions are built into the
+unknowns, so the spectrum has no neutral modes: no translation, no tangential motion of
+the nodes, no change of A or V.  The largest real part, -1/tau, sets the relaxation time
+of the final approach; a positive one is a growing mode.  Left eigenvectors (the
+amplitude functionals) come with the right ones.
+"""
+import time
+
+import numpy as np
+import scipy.linalg
+
+from . import equations as eq
+from .kernel import kernel_columns
+from .step import StepEquations, layout
+
+
+#: |mu| / max |mu| below which an eigenvalue of G counts as mu = 0 (lambda infinite)
+INFINITE = 1e-9
+
+
+def linearised_operator(delta, bond, mesh, X):
+    """(G, pieces): the M x M operator of the module docstring at the stationary X."""
+    lay = layout(mesh)
+    nodes = lay.split(X)[1]
+    zeros = np.zeros(mesh.nodes.shape)
+    eqs = StepEquations(mesh, delta, bond, 0.0, zeros, zeros)
+    seconds = {}
+    t0 = time.perf_counter()
+    ev = eqs.evaluate(X)
+    jac = eqs.local_jacobians(X, ev)
+    t = np.concatenate([ev["t_r"].ravel(), ev["t_z"].ravel()])
+    t1 = time.perf_counter()
+    K = kernel_columns(mesh, X, t, S=ev["op"].S, central=True)
+    t2 = time.perf_counter()
+    solve = eqs.factor(X, ev, jac, K)
+    psi = nodes[..., eq.PSI]
+    M = psi.size
+    n_r, n_z = np.sin(psi).ravel(), -np.cos(psi).ravel()
+    # C zeta: the flux equation's dependence on w_n, node by node (as dF/dt's)
+    _, _, _, jw, _ = eq.rhs_jacobians(nodes, ev["t_r"], ev["t_z"], ev["w_n"],
+                                      lay.split(X)[2], bond)
+    f_nodes, f_ends = eqs._traction_forcing(jw[..., None].repeat(2, axis=-1))
+    unit = np.concatenate([np.eye(M), np.zeros((M, M))])     # zeta at a node, as "t_r"
+    C = eqs._traction_rows(f_nodes, f_ends, unit)            # (size, M)
+    normal = np.concatenate([np.diag(n_r), np.diag(n_z)])    # (2M, M): zeta -> zeta n
+    # L0 [dX; dt] = [-C; n] zeta  (solve(F, r2) solves L0 v = [-F; r2])
+    V = solve(C, normal)                                     # dX of each unit zeta
+    dX_nodes = np.stack([lay.split(V[:, j])[1] for j in range(M)], axis=-1)
+    P_zeta = (n_r[:, None] * dX_nodes[..., eq.R, :].reshape(M, M)
+              + n_z[:, None] * dX_nodes[..., eq.Z, :].reshape(M, M))
+    G = P_zeta
+    seconds.update(evaluate=t1 - t0, kernel=t2 - t1, operator=time.perf_counter() - t2)
+    return G, dict(seconds=seconds, velocity=float(lay.split(X)[2][eq.P_U]),
+                   residual=float(np.max(np.abs(ev["F"]))), n_nodes=M)
+
+
+def spectrum(delta, bond, mesh, X, count=12):
+    """The eigenvalues lambda = 1 / mu of the linearisation (mu those of G), largest
+    real part first, with right and left eigenvectors (zeta at the nodes): dict."""
+    G, info = linearised_operator(delta, bond, mesh, X)
+    t0 = time.perf_counter()
+    mu, vl, vr = scipy.linalg.eig(G, left=True, right=True)
+    # mu = 0: infinite lambda, the normal displacements that the constraints (area,
+    # volume) exclude; they sit at rounding, ~1e-12 of the rest
+    keep = np.abs(mu) > INFINITE * np.max(np.abs(mu))
+    info["infinite"] = int(np.sum(~keep))
+    lam = 1.0 / mu[keep]
+    order = np.argsort(-lam.real)
+    lam, vr, vl = lam[order], vr[:, keep][:, order], vl[:, keep][:, order]
+    info["seconds"]["eig"] = time.perf_counter() - t0
+    info.update(eigenvalues=lam[:count], right=vr[:, :count], left=vl[:, :count],
+                all_eigenvalues=lam)
+    return info
