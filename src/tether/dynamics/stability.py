@@ -93,3 +93,34 @@ def spectrum(delta, bond, mesh, X, count=12):
     info.update(eigenvalues=lam[:count], right=vr[:, :count], left=vl[:, :count],
                 all_eigenvalues=lam)
     return info
+
+
+def resolved_state(state, n=None, mesh_tol=None):
+    """The stationary state re-solved with ``n`` nodes per panel and ``mesh_tol`` (each
+    as the state's if None), from the state itself: (state, settings)."""
+    from dataclasses import replace
+
+    from ..steady.mesh import remesh_state
+    from ..steady.solve import solve_state
+    from ..steady.state import SteadySettings
+    settings = SteadySettings()
+    settings = replace(settings, n=state.n if n is None else int(n),
+                       mesh_tol=settings.mesh_tol if mesh_tol is None else float(mesh_tol),
+                       max_panels=400)
+    seed = state if settings.n == state.n else remesh_state(state, state.breaks, settings.n)
+    return solve_state(state.delta, state.bond, seed=seed, settings=settings), settings
+
+
+def state_spectrum(state, n=None, mesh_tol=None, count=12):
+    """The spectrum (:func:`spectrum`) of a stationary state re-solved at (n, mesh_tol):
+    a dict with the eigenvalues, the state's U and node count and the timings."""
+    from . import handover
+    t0 = time.perf_counter()
+    st, settings = resolved_state(state, n, mesh_tol)
+    t_state = time.perf_counter() - t0
+    mesh, X = handover.from_steady_state(st)
+    out = spectrum(st.delta, st.bond, mesh, X, count=count)
+    out["seconds"]["state"] = t_state
+    out.update(n=settings.n, mesh_tol=settings.mesh_tol, panels=mesh.n_panels,
+               state_velocity=st.velocity, state_residual=st.info["residual"])
+    return out

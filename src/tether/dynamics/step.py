@@ -317,7 +317,7 @@ class StepEquations:
 
     # -- Newton
     def newton(self, X, tol=1e-9, max_iter=12, gmres_tol=1e-7, refresh=12, kernel=None,
-               kernel_after=8):
+               kernel_after=25):
         """Newton-Krylov from X: returns (X, info) or raises StepFailure.
 
         Each Newton step solves J dX = -F with the exact Jacobian

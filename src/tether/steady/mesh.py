@@ -71,10 +71,11 @@ def interpolate_nodes(mesh, values, new_mesh):
     return mesh.interpolate(values, new_mesh.nodes)
 
 
-def remesh_state(state, new_breaks):
-    """Transfer a state (and its traction) to new panel breaks."""
+def remesh_state(state, new_breaks, n=None):
+    """Transfer a state (and its traction) to new panel breaks (and, with ``n``, to ``n``
+    Gauss-Legendre nodes per panel)."""
     mesh = state.mesh
-    new_mesh = Mesh(np.asarray(new_breaks, dtype=float), state.n)
+    new_mesh = Mesh(np.asarray(new_breaks, dtype=float), state.n if n is None else int(n))
     ends, nodes, p = state.split()
     new_nodes = interpolate_nodes(mesh, nodes, new_mesh)
     # panel-end values: kept where a break survives (they are collocation unknowns),
@@ -88,5 +89,5 @@ def remesh_state(state, new_breaks):
     X = lay.join(new_ends, new_nodes, p)
     t_n = interpolate_nodes(mesh, state.t_n[..., None], new_mesh)[..., 0]
     t_tau = interpolate_nodes(mesh, state.t_tau[..., None], new_mesh)[..., 0]
-    return replace(state, breaks=new_mesh.breaks, X=X, t_n=t_n, t_tau=t_tau)
+    return replace(state, breaks=new_mesh.breaks, n=new_mesh.n, X=X, t_n=t_n, t_tau=t_tau)
 
