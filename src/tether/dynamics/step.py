@@ -15,18 +15,23 @@ deflated first-kind solve of the current shape (:class:`tether.bie.rigid.Resista
 the collocation residual of :func:`tether.dynamics.equations.rhs` with the 13 boundary
 conditions.  As h -> infinity the step equations become the stationary ones.
 
-Newton's Jacobian is exact but for the single layer's dependence on the shape (the kernel
-is frozen at the current iterate: dt = T (du/dX) dX).  With the traction increment dt as an
-auxiliary unknown,
+Newton-Krylov on the exact Jacobian: its products take the local parts analytically and the
+single layer's dependence on the shape by a difference of one assembly
+(:meth:`StepEquations.jacobian_product`).  The preconditioner is the Newton matrix with the
+kernel frozen at the iterate (dt = S~^-1 (dw/dX) dX): with the traction increment dt as
+an auxiliary unknown,
 
-    [ A   B ] [dX]   [-F]       A = dF/dX at fixed T w (sparse, local; U's column
-    [ -D  S ] [dt] = [ 0],      through t_rig), B = dF/dt (sparse), D = dw/dX (sparse),
-                                S the deflated single layer (dense),
+    [ A   B ] [dX]   [-F]       A = dF/dX at fixed S~^-1 w (local; U's column through
+    [ -D  S ] [dt] = [ 0],      t_rig), B = dF/dt (local), D = dw/dX (local), S the
+                                deflated single layer (dense),
 
-solved through the Schur complement in the traction space, (S + D A^-1 B) dt = D A^-1 (-F)
-(one sparse LU of A, 2M sparse solves for A^-1 B, one dense LU of size 2M, M the number of
-nodes).  The neglected kernel derivative makes the iteration converge linearly; the
-factorisation is reused while it contracts (a chord iteration).
+solved through the Schur complement in the traction space, (S + D A^-1 B) dt = D A^-1 (-F):
+A^-1 by panel condensation (:mod:`tether.dynamics.condensed`), one dense LU of size 2M (M
+the number of nodes).  With the shape derivative K of :mod:`tether.dynamics.kernel` added
+(S + (D - K) A^-1 B) it is the exact Newton matrix (the linear stability analysis,
+:mod:`tether.dynamics.stability`, uses it so); in the time stepper K costs ~35 assemblies
+and did not save GMRES products on the relaxation toward rest (docs/dynamics.md), so the
+stepper's preconditioner is the frozen one.
 """
 import time
 from dataclasses import dataclass, field
@@ -316,31 +321,22 @@ class StepEquations:
         return sp.csr_matrix((vals, (rows, colsall)), shape=(2 * M, lay.size))
 
     # -- Newton
-    def newton(self, X, tol=1e-9, max_iter=12, gmres_tol=1e-7, refresh=12, kernel=None,
-               kernel_after=25):
+    def newton(self, X, tol=1e-8, max_iter=12, gmres_tol=1e-4, refresh=12):
         """Newton-Krylov from X: returns (X, info) or raises StepFailure.
 
         Each Newton step solves J dX = -F with the exact Jacobian
-        (:meth:`jacobian_product`) by GMRES, right-preconditioned by the Newton matrix of
-        :meth:`factor`: frozen-kernel at first; when a solve needs more than
-        ``kernel_after`` products (long steps, where the single layer's shape derivative
-        matters), with the kernel columns of :func:`tether.dynamics.kernel.kernel_columns`
-        computed at the current iterate, which makes it the exact Newton matrix there.
-        ``kernel`` is a dict the caller keeps between steps ({"K": ..., "breaks": ...}):
-        the columns are reused while the mesh is the same, and renewed when GMRES again
-        needs more than ``kernel_after`` products.  Converged when the largest update
-        relative to the unknowns' scale, or its continuation by the observed contraction
-        rho (rho / (1 - rho) times the update), is below ``tol``."""
-        from .kernel import kernel_columns
+        (:meth:`jacobian_product`) by GMRES to the relative residual ``gmres_tol`` (an
+        inexact Newton step: the next iteration corrects what is left), right-
+        preconditioned by the frozen-kernel Newton matrix of :meth:`factor`, which is
+        renewed when GMRES needs more than ``refresh`` products.  Converged when the
+        largest update relative to the unknowns' scale, or its continuation by the
+        observed contraction rho (rho / (1 - rho) times the update), is below ``tol``
+        (1e-8 of the scale: far below the step's local error, and U to 1e-8 relative)."""
         lay = self.layout
-        cache = {} if kernel is None else kernel
-        if "breaks" in cache and not np.array_equal(cache["breaks"], self.mesh.breaks):
-            cache.clear()
         ev = self.evaluate(X)
         jac = self.local_jacobians(X, ev)
-        pre = self.factor(X, ev, jac, cache.get("K"))
-        factorisations, products, kernels = 1, 0, 0
-        fresh_kernel = False
+        pre = self.factor(X, ev, jac)
+        factorisations, products = 1, 0
         last = np.inf
         history = []
         for it in range(1, max_iter + 1):
@@ -377,24 +373,13 @@ class StepEquations:
             rho = size / last if np.isfinite(last) else 1.0
             if lam == 1.0 and (size < tol or (rho < 0.5 and rho / (1 - rho) * size < tol)):
                 return X, dict(iterations=it, factorisations=factorisations,
-                               products=products, kernels=kernels, update=size,
-                               history=history, evaluation=ev)
+                               products=products, update=size, history=history,
+                               evaluation=ev)
             if not np.isfinite(size) or (it > 4 and size > 1e3 * min(history)):
                 raise StepFailure(f"Newton diverges (update {size:.2e} at iteration {it})")
             jac = self.local_jacobians(X, ev)
-            if counter[0] > kernel_after and not fresh_kernel:
-                t2 = time.perf_counter()
-                t = np.concatenate([ev["t_r"].ravel(), ev["t_z"].ravel()])
-                cache["K"] = kernel_columns(self.mesh, X, t, S=ev["op"].S, central=False)
-                cache["breaks"] = self.mesh.breaks.copy()
-                self.seconds["kernel"] = self.seconds.get("kernel", 0.0) + \
-                    time.perf_counter() - t2
-                kernels += 1
-                fresh_kernel = True
-                pre = self.factor(X, ev, jac, cache["K"])
-                factorisations += 1
-            elif counter[0] > refresh or lam < 1.0:
-                pre = self.factor(X, ev, jac, cache.get("K"))
+            if counter[0] > refresh or lam < 1.0:
+                pre = self.factor(X, ev, jac)
                 factorisations += 1
             last = size
         raise StepFailure(f"Newton: no convergence in {max_iter} iterations (update "

@@ -59,7 +59,7 @@ class PanelSettings:
     growth: float = 2.0          # largest step ratio at orders 1-2 (zero-stable < 2.414)
     growth_high: float = 1.4     # at orders 3-5, whose zero-stability needs ratios near 1
     safety: float = 0.9
-    newton_tol: float = 1e-9     # largest Newton update relative to the unknowns' scale
+    newton_tol: float = 1e-8     # largest Newton update relative to the unknowns' scale
     max_newton: int = 12
     stat_tol: float = 1e-6
     stat_rate: float = 1e-3
@@ -130,7 +130,6 @@ class PanelStepper:
         self.rejected = 0
         self.seconds = dict(bie=0.0, jacobian=0.0, solve=0.0)
         self.order = 1
-        self.kernel = {}            # the single layer's shape derivative, kept between steps
 
     @classmethod
     def resume(cls, delta, bond, levels, counters, settings, progress=None):
@@ -241,7 +240,7 @@ class PanelStepper:
             eqs, a = self._equations(h, order)
             try:
                 X, info = eqs.newton(self._guess(self.t + h), tol=s.newton_tol,
-                                     max_iter=s.max_newton, kernel=self.kernel)
+                                     max_iter=s.max_newton)
             except StepFailure as exc:
                 if s.fixed_dt > 0:
                     raise PanelStepError(f"fixed step {h:g} failed at t = {self.t:.6g}: "
