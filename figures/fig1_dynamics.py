@@ -1,21 +1,22 @@
-"""Fig. 1: settling from a prolate shape, shapes at increasing times (time stamps in
-eta R0^3/kappa), with the stationary state of the same (Delta, Bo) for comparison.
+"""Fig. 1: settling from a prolate shape to the stationary tethered shape, shapes at
+increasing times (time stamps in eta R0^3/kappa) with the stationary state of the same
+(Delta, Bo) for comparison, and the approach to rest.
 
 Usage: python figures/fig1_dynamics.py OUT.pdf OUT.png EVOLVE.h5 STEADY.h5
-           [--times T1,T2,...] [--relative-velocity] [--stability SPECTRA.json]
-Top: shapes to scale, side by side (front pole at the bottom); the last one in red is the
-stationary solution of `tether steady`.  Bottom: settling velocity U(t), minimum radius and
-(files that record it) the relative shape-change rate max |(u - U e_z).n| kappa_max against
-time, with the stationary values and the stationarity threshold as dashed lines.
+           [--rest REST.h5] [--times T1,T2,...] [--spectrum SPECTRUM.json]
+           [--relative-velocity]
 
---times shows only the snapshots nearest to these times (and the last one); with
---relative-velocity the first panel is |U(t) / U_steady - 1| on a log scale, for a run that
-reaches the stationary state (the long-time comparison of the benchmarks target).
---stability adds, under the title, what the linear stability study
-(studies/stability_spectra.py) says of the stationary state at this (Delta, Bo): its
-leading and slowest decaying eigenvalues on every grid computed and whether the two finest
-grids on which the state is a fixed point agree (tether.analysis.spectra), or that it was
-not computed.
+EVOLVE.h5 is a run of `tether evolve` (the formation; either discretisation), REST.h5 its
+continuation on the panels toward rest (`--discretisation panels --initial EVOLVE.h5`);
+their histories and snapshots are drawn as one run.  Top: shapes to scale, side by side
+(front pole at the bottom); the last one in red is the stationary solution of
+`tether steady`.  Bottom, against time on a log axis: the settling velocity U, its distance
+to the stationary value |U / U_steady - 1| with the slowest mode of the linearised
+evolution e^(-t / tau) (--spectrum: the stability study's JSON, tether.dynamics.stability),
+the tether radius, and the relative shape-change rate with the stationarity threshold.
+--times shows only the snapshots nearest to these times (and the last one);
+--relative-velocity draws only the first two panels' data as |U / U_steady - 1| (the
+long-time comparison of the benchmarks target).
 """
 import argparse
 import json
@@ -25,43 +26,64 @@ import numpy as np
 
 from _common import draw_shape, plt, read_profile, save
 
-from tether.analysis.spectra import spectrum_summary
 
-
-def stability_line(path, delta, bo):
-    """One line on the stationary state's spectrum (every grid computed) from the
-    stability study's JSON."""
-    with open(path) as f:
-        summary = spectrum_summary(json.load(f), delta, bo)
-    rows = summary["rows"]
-    if not rows:
-        return "linear stability of the stationary state: not computed"
-    compared = " and ".join(str(n) for n in summary["compared"])
-    verdict = {"converged": f"N = {compared} agree to 10 %",
-               "not converged": f"not converged: N = {compared} differ",
-               "one grid": "one grid with the state a fixed point"}[summary["verdict"]]
-    return ("stationary state linearised, N = " + " / ".join(str(r["N"]) for r in rows)
-            + ": leading eigenvalue " + " / ".join(f"{r['leading'][0]:+.3g}" for r in rows)
-            + ", slowest decaying "
-            + " / ".join(f"{r['slowest_decaying'][0]:.3g}" for r in rows) + f" ({verdict})")
-
-
-def main(pdf, png, evolve, steady, times=None, relative_velocity=False, stability=None):
-    with h5py.File(evolve, "r") as f:
-        a = dict(f.attrs)
+def read_run(path):
+    """(attrs, snapshots [(t, r, z)], history {column: array}) of a tether evolve file."""
+    with h5py.File(path, "r") as f:
+        attrs = dict(f.attrs)
         snaps = [(float(g.attrs["time"]), g["r"][()], g["z"][()])
                  for _, g in sorted(f["snapshots"].items())]
-        if times:
-            all_t = np.array([t for t, _, _ in snaps])
-            keep = sorted({int(np.argmin(np.abs(all_t - t))) for t in times}
-                          | {len(snaps) - 1})
-            snaps = [snaps[i] for i in keep]
         hist = {k: f["history"][k][()] for k in ("time", "velocity", "min_radius",
                                                  "shape_rate") if k in f["history"]}
-        settings = json.loads(a["settings"])
+    return attrs, snaps, hist
+
+
+COLUMNS = ("time", "velocity", "min_radius", "shape_rate")
+
+
+def joined(runs):
+    """One history and one list of snapshots from runs in time order: a later run's rows
+    and snapshots replace an earlier run's from its own start on."""
+    hist = {k: np.array([]) for k in COLUMNS}
+    snaps = []
+    for _, s, h in runs:
+        n = len(h["time"])
+        start = h["time"][0] if n else np.inf
+        keep = hist["time"] < start
+        for k in COLUMNS:
+            hist[k] = np.concatenate([hist[k][keep], h.get(k, np.full(n, np.nan))])
+        start_s = s[0][0] if s else np.inf
+        snaps = [x for x in snaps if x[0] < start_s - 1e-12] + s
+    return hist, snaps
+
+
+def slowest_mode(path, delta, bo):
+    """(lambda, tau) of the slowest mode at (delta, bo) from the stability study's JSON
+    on its finest mesh, or None."""
+    with open(path) as f:
+        study = json.load(f)
+    for case in study.get("cases", []):
+        if np.isclose(case["delta"], delta) and np.isclose(case["bo"], bo):
+            lam = case["rows"][0]["eigenvalues"][0][0]
+            return lam, -1.0 / lam
+    return None
+
+
+def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
+         relative_velocity=False):
+    runs = [read_run(evolve)] + ([read_run(rest)] if rest else [])
+    attrs = runs[-1][0]
+    hist, snaps = joined(runs)
+    if times:
+        all_t = np.array([t for t, _, _ in snaps])
+        keep = sorted({int(np.argmin(np.abs(all_t - t))) for t in times} | {len(snaps) - 1})
+        snaps = [snaps[i] for i in keep]
+    settings = json.loads(attrs["settings"])
     sa, _, rs, zs, _ = read_profile(steady)
-    fig = plt.figure(figsize=(9.0, 6.6))
-    ax = fig.add_axes([0.02, 0.36, 0.96, 0.6])
+    slow = slowest_mode(spectrum, float(attrs["delta"]), float(attrs["bo"])) \
+        if spectrum else None
+    fig = plt.figure(figsize=(9.6, 6.8))
+    ax = fig.add_axes([0.02, 0.40, 0.96, 0.55])
     x = 0.0
     for t, r, z in snaps:
         draw_shape(ax, r, z - z[0], x0=x)
@@ -72,37 +94,54 @@ def main(pdf, png, evolve, steady, times=None, relative_velocity=False, stabilit
             color="C3")
     ax.set_aspect("equal")
     ax.axis("off")
-    status = "stationary" if a.get("stationary") else "not yet stationary"
-    ax.set_title(f"$\\Delta$ = {a['delta']:g}, Bo = {a['bo']:g}: settling from a prolate "
-                 f"spheroid (time in $\\eta R_0^3/\\kappa$; {status} at t = "
-                 f"{a['final_time']:.3g})"
-                 + (f"\n{stability_line(stability, float(a['delta']), float(a['bo']))}"
-                    if stability else ""), fontsize=9 if not stability else 8)
-    rate = "shape_rate" in hist and np.any(np.isfinite(hist["shape_rate"]))
-    width = 0.235 if rate else 0.38
-    ax1 = fig.add_axes([0.07, 0.07, width, 0.22])
-    if relative_velocity:
-        ax1.semilogy(hist["time"], np.abs(hist["velocity"] / sa["velocity"] - 1.0), "k", lw=1)
-        ax1.axhline(1e-4, color="C3", ls="--", lw=0.8)      # the target
-        ax1.set_ylabel("|U / U_steady - 1|")
-    else:
-        ax1.plot(hist["time"], hist["velocity"], "k", lw=1)
-        ax1.axhline(sa["velocity"], color="C3", ls="--", lw=0.8)
-        ax1.set_ylabel("U")
-    ax1.set_xlabel("t")
-    gap = 0.095 if rate else 0.13
-    ax2 = fig.add_axes([0.07 + width + gap, 0.07, width, 0.22])
-    ax2.semilogy(hist["time"], hist["min_radius"], "k", lw=1)
+    status = (f"stationary at t = {attrs['final_time']:.4g}" if attrs.get("stationary")
+              else f"not yet stationary at t = {attrs['final_time']:.3g}")
+    title = (f"$\\Delta$ = {attrs['delta']:g}, Bo = {attrs['bo']:g}: settling from a prolate "
+             f"spheroid (time in $\\eta R_0^3/\\kappa$; {status})")
+    if rest:
+        title += (f"\nformation on the {runs[0][0].get('discretisation', 'grid')} to t = "
+                  f"{runs[0][0]['final_time']:.3g}, then implicit BDF steps on the "
+                  "collocation panels")
+    if slow:
+        title += (f"; slowest mode of the stationary state: $\\lambda$ = {slow[0]:.4g}, "
+                  f"$\\tau$ = {slow[1]:.4g}")
+    ax.set_title(title, fontsize=8)
+    t = hist["time"]
+    pos = t > 0
+    axes = [fig.add_axes([0.06 + i * 0.245, 0.08, 0.19, 0.24]) for i in range(4)]
+    a0, a1, a2, a3 = axes
+    a0.semilogx(t[pos], hist["velocity"][pos], "k", lw=1)
+    a0.axhline(sa["velocity"], color="C3", ls="--", lw=0.8)
+    a0.set_ylabel("U")
+    gap = np.abs(hist["velocity"] / sa["velocity"] - 1.0)
+    a1.loglog(t[pos], gap[pos], "k", lw=1)
+    if slow and attrs.get("stationary"):
+        late = pos & (t > 0.5 * t[-1])
+        c = np.exp(np.mean(np.log(gap[late]) + t[late] / slow[1]))
+        tt = np.geomspace(max(t[pos][0], 1e-3 * t[-1]), t[-1], 200)
+        a1.loglog(tt, c * np.exp(-tt / slow[1]), color="C0", ls=":", lw=1.2,
+                  label=f"$e^{{-t/\\tau}}$, $\\tau$ = {slow[1]:.3g}")
+        a1.legend(fontsize=6, loc="lower left")
+    a1.set_ylabel("|U / U$_{steady}$ - 1|")
+    a2.loglog(t[pos], hist["min_radius"][pos], "k", lw=1)
     if np.isfinite(sa.get("tether_radius", np.nan)):
-        ax2.axhline(sa["tether_radius"], color="C3", ls="--", lw=0.8)
-    ax2.set_xlabel("t")
-    ax2.set_ylabel("minimum radius")
-    if rate:
-        ax3 = fig.add_axes([0.07 + 2 * (width + gap), 0.07, width, 0.22])
-        ax3.semilogy(hist["time"], hist["shape_rate"], "k", lw=1)
-        ax3.axhline(settings["stat_rate"], color="0.5", ls="--", lw=0.8)
-        ax3.set_xlabel("t")
-        ax3.set_ylabel("shape-change rate [1/t]")
+        a2.axhline(sa["tether_radius"], color="C3", ls="--", lw=0.8)
+    a2.set_ylabel("tether radius (neck)")
+    if "shape_rate" in hist and np.any(np.isfinite(hist["shape_rate"])):
+        a3.loglog(t[pos], hist["shape_rate"][pos], "k", lw=1)
+        a3.axhline(settings["stat_rate"], color="0.5", ls="--", lw=0.8)
+        a3.set_ylabel("shape-change rate [1/t]")
+    if relative_velocity:
+        a0.cla()
+        a0.loglog(t[pos], gap[pos], "k", lw=1)
+        a0.axhline(1e-4, color="C3", ls="--", lw=0.8)
+        a0.set_ylabel("|U / U_steady - 1|")
+    if rest:
+        for a in axes:
+            a.axvline(runs[0][0]["final_time"], color="0.7", lw=0.6, ls="-")
+    for a in axes:
+        a.set_xlabel("t")
+        a.tick_params(labelsize=7)
     save(fig, pdf, png)
 
 
@@ -112,9 +151,10 @@ if __name__ == "__main__":
     p.add_argument("png")
     p.add_argument("evolve")
     p.add_argument("steady")
+    p.add_argument("--rest", default=None)
     p.add_argument("--times", type=lambda v: [float(x) for x in v.split(",")])
+    p.add_argument("--spectrum", default=None)
     p.add_argument("--relative-velocity", action="store_true")
-    p.add_argument("--stability", default=None)
     args = p.parse_args()
-    main(args.pdf, args.png, args.evolve, args.steady, args.times, args.relative_velocity,
-         args.stability)
+    main(args.pdf, args.png, args.evolve, args.steady, args.rest, args.times, args.spectrum,
+         args.relative_velocity)

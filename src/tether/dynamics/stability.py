@@ -124,3 +124,111 @@ def state_spectrum(state, n=None, mesh_tol=None, count=12):
     out.update(n=settings.n, mesh_tol=settings.mesh_tol, panels=mesh.n_panels,
                state_velocity=st.velocity, state_residual=st.info["residual"])
     return out
+
+
+#: the resolutions of the convergence check: (nodes per panel, mesh_tol); the first is
+#: tether steady's default, the reference of the others
+VARIANTS = ((16, 1e-10), (16, 1e-8), (12, 1e-10), (20, 1e-10))
+#: eigenvalues that count as agreeing across the variants (relative)
+AGREEMENT = 1e-2
+
+
+def convergence(rows, count=3):
+    """Whether the ``count`` leading eigenvalues of every row agree with the first row's
+    to AGREEMENT (relative): dict(converged, worst) -- the worst relative difference."""
+    ref = np.array([complex(*e) for e in rows[0]["eigenvalues"][:count]])
+    worst = 0.0
+    for row in rows[1:]:
+        lam = np.array([complex(*e) for e in row["eigenvalues"][:count]])
+        worst = max(worst, float(np.max(np.abs(lam - ref) / np.abs(ref))))
+    return dict(converged=bool(worst <= AGREEMENT), worst=worst, compared=count)
+
+
+def study_case(state, variants=VARIANTS, count=12, progress=None):
+    """The spectra of a stationary state at every resolution of ``variants``: a dict for
+    the study's JSON (rows in the order of ``variants``, eigenvalues as [re, im])."""
+    rows = []
+    for n, mesh_tol in variants:
+        r = state_spectrum(state, n, mesh_tol, count=count)
+        rows.append(dict(n=r["n"], mesh_tol=r["mesh_tol"], panels=r["panels"],
+                         nodes=r["n_nodes"], velocity=r["state_velocity"],
+                         residual=r["state_residual"], fast=r["infinite"],
+                         eigenvalues=[[float(v.real), float(v.imag)]
+                                      for v in r["eigenvalues"]],
+                         seconds={k: float(v) for k, v in r["seconds"].items()}))
+        if progress:
+            lam = rows[-1]["eigenvalues"][0][0]
+            progress(f"Delta {state.delta:g}, Bo {state.bond:g}, n = {n}, mesh_tol = "
+                     f"{mesh_tol:g}: {rows[-1]['nodes']} nodes, slowest {lam:.6g}")
+    lam = rows[0]["eigenvalues"][0]
+    return dict(delta=float(state.delta), bo=float(state.bond), rows=rows,
+                slowest=lam, relaxation_time=float(-1.0 / lam[0]) if lam[0] < 0 else None,
+                stable=bool(all(row["eigenvalues"][0][0] < 0 for row in rows)),
+                convergence=convergence(rows))
+
+
+def markdown(cases):
+    """The study's table: one row per case and resolution."""
+    lines = ["| (Delta, Bo) | n | mesh_tol | nodes | U | three slowest eigenvalues | "
+             "tau = -1/lambda_1 | leading three agree |",
+             "|---|---|---|---|---|---|---|---|"]
+    for case in cases:
+        conv = case["convergence"]
+        for i, row in enumerate(case["rows"]):
+            lam = ", ".join(_eig(e) for e in row["eigenvalues"][:3])
+            tau = -1.0 / row["eigenvalues"][0][0]
+            agree = (f"{'yes' if conv['converged'] else 'no'} (worst {conv['worst']:.1e})"
+                     if i == 0 else "")
+            lines.append(f"| ({case['delta']:g}, {case['bo']:g}) | {row['n']} | "
+                         f"{row['mesh_tol']:g} | {row['nodes']} | {row['velocity']:.9g} | "
+                         f"{lam} | {tau:.5g} | {agree} |")
+    return "\n".join(lines) + "\n"
+
+
+def _eig(e):
+    return f"{e[0]:.6g}" + (f" {e[1]:+.3g}i" if abs(e[1]) > 1e-9 else "")
+
+
+def main(argv=None):
+    """python -m tether.dynamics.stability case STATE.h5 OUT.json [--variants n:tol,...]
+    python -m tether.dynamics.stability combine OUT.json OUT.md CASE.json [CASE.json ...]"""
+    import argparse
+    import json
+    import sys
+
+    from ..atomic import atomic_output
+    from ..steady.files import read_state
+    from ..version import code_version
+    p = argparse.ArgumentParser(description="Spectra of stationary states on the "
+                                "collocation panels at several resolutions.")
+    sub = p.add_subparsers(dest="what", required=True)
+    c = sub.add_parser("case", help="one state at every resolution (JSON)")
+    c.add_argument("state")
+    c.add_argument("out")
+    c.add_argument("--variants", default=",".join(f"{n}:{t:g}" for n, t in VARIANTS),
+                   help="comma-separated n:mesh_tol pairs, the reference first")
+    c.add_argument("--count", type=int, default=12)
+    m = sub.add_parser("combine", help="the cases' JSON and Markdown table")
+    m.add_argument("out_json")
+    m.add_argument("out_md")
+    m.add_argument("cases", nargs="+")
+    a = p.parse_args(argv)
+    if a.what == "case":
+        variants = [(int(v.split(":")[0]), float(v.split(":")[1]))
+                    for v in a.variants.split(",")]
+        case = study_case(read_state(a.state), variants, a.count,
+                          progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+        case["version"] = code_version()
+        with atomic_output(a.out) as tmp, open(tmp, "w") as f:
+            json.dump(case, f, indent=1)
+        return 0
+    cases = [json.load(open(path)) for path in a.cases]
+    with atomic_output(a.out_json) as tmp, open(tmp, "w") as f:
+        json.dump(dict(cases=cases), f, indent=1)
+    with atomic_output(a.out_md) as tmp, open(tmp, "w") as f:
+        f.write(markdown(cases))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,136 @@
+"""A run toward rest against the stationary state of the same (Delta, Bo): where it ended,
+how its end state compares with ``tether steady``, how it closed in (the late e-folding
+against the slowest mode of the linearisation), and what steps it took.
+
+Usage: python -m tether.analysis.rest RUN.h5 STEADY.h5 OUT.json [--formation GRID.h5]
+           [--spectrum SPECTRA.json]
+
+RUN.h5 is a run of ``tether evolve`` (either discretisation), STEADY.h5 a ``tether steady``
+state; SPECTRA.json the stability study's result (:mod:`tether.dynamics.stability`).  The
+targets of the comparison: U to 1e-5 relative, the tether's radius and length and the
+daughter's radius to 1e-4.  Timings are not in it (they change from run to run; the
+rule's benchmark record has them), so two runs of the same code write the same file.
+"""
+import argparse
+import json
+
+import h5py
+import numpy as np
+
+from ..atomic import atomic_output
+from ..version import code_version
+from .relaxation import e_folding_time
+
+#: quantity -> relative target of the end state against tether steady
+TARGETS = {"velocity": 1e-5, "tether_radius": 1e-4, "tether_length": 1e-4,
+           "tether_length_model": 1e-4, "daughter_radius": 1e-4,
+           "daughter_radius_pole": 1e-4}
+#: times at which the step size is reported
+STEP_TIMES = (1.1, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 1000.0)
+
+
+def read(path):
+    """(attrs, history) of a tether evolve or tether steady file."""
+    with h5py.File(path, "r") as f:
+        attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
+        hist = {k: f["history"][k][()] for k in f["history"]} if "history" in f else {}
+    return attrs, hist
+
+
+def end_state(run, steady):
+    """Rows (quantity, run, steady, relative difference, target, met)."""
+    rows = []
+    for k, target in TARGETS.items():
+        a, b = float(run[k]), float(steady[k])
+        diff = abs(a / b - 1.0)
+        rows.append(dict(quantity=k, run=a, steady=b, relative_difference=diff,
+                         target=target, met=bool(diff <= target)))
+    return rows
+
+
+def closing_in(hist, steady_velocity, tau=None):
+    """E-folding times over the second half of the run's time of |U / U_steady - 1|, the
+    shape-change rate and (panel runs) the co-moving velocity, against tau."""
+    t = np.asarray(hist["time"], float)
+    late = t >= 0.5 * t[-1]
+    out = dict(fit_from=float(t[late][0]), fit_to=float(t[-1]))
+    gap = np.abs(np.asarray(hist["velocity"]) / steady_velocity - 1.0)
+    series = dict(velocity_gap=gap, shape_rate=hist["shape_rate"])
+    if "comoving" in hist:
+        series["comoving"] = hist["comoving"]
+    for name, y in series.items():
+        y = np.asarray(y, float)[late]
+        ok = y > 0
+        out[f"{name}_efold"] = e_folding_time(t[late][ok], y[ok]) if ok.sum() > 1 else None
+    if tau is not None:
+        out["relaxation_time"] = tau
+        out["velocity_gap_efold_vs_tau"] = out["velocity_gap_efold"] / tau - 1.0
+    return out
+
+
+def steps(hist):
+    """The step size at STEP_TIMES and the median step over decades of time."""
+    t, dt = np.asarray(hist["time"], float), np.asarray(hist["dt"], float)
+    at = {f"{T:g}": float(dt[min(np.searchsorted(t, T), len(t) - 1)]) for T in STEP_TIMES
+          if T <= t[-1]}
+    edges = [t[0]] + [e for e in (2.0, 10.0, 100.0, 1000.0) if t[0] < e < t[-1]] + [t[-1]]
+    medians = [dict(t_from=float(a), t_to=float(b),
+                    steps=int(np.sum((t > a) & (t <= b))),
+                    median_dt=float(np.median(dt[(t > a) & (t <= b)])))
+               for a, b in zip(edges[:-1], edges[1:]) if np.any((t > a) & (t <= b))]
+    return dict(at=at, medians=medians, count=int(len(t)))
+
+
+def slowest_mode(spectra, delta, bo):
+    """The reference row's slowest eigenvalue of the stability study at (delta, bo)."""
+    for case in spectra.get("cases", []):
+        if np.isclose(case["delta"], delta) and np.isclose(case["bo"], bo):
+            return case["slowest"][0]
+    return None
+
+
+def summary(run_path, steady_path, formation_path=None, spectra=None):
+    run, hist = read(run_path)
+    steady, _ = read(steady_path)
+    lam = slowest_mode(spectra, run["delta"], run["bo"]) if spectra else None
+    tau = -1.0 / lam if lam is not None and lam < 0 else None
+    out = dict(version=code_version(), delta=float(run["delta"]), bo=float(run["bo"]),
+               final_time=float(run["final_time"]), stationary=bool(run["stationary"]),
+               complete=bool(run.get("complete", False)), steps=int(run["steps"]),
+               rejected_steps=int(run["rejected_steps"]),
+               comoving=float(run.get("comoving", run.get("residual", np.nan))),
+               shape_rate=float(run["shape_rate"]),
+               area_drift=float(np.max(np.abs(hist["area_rel_error"]))),
+               volume_drift=float(np.max(np.abs(hist["volume_rel_error"]))),
+               stationarity=json.loads(run["settings"]),
+               end_state=end_state(run, steady),
+               closing_in=closing_in(hist, float(steady["velocity"]), tau),
+               steps_taken=steps(hist))
+    out["stationarity"] = {k: out["stationarity"][k] for k in ("stat_tol", "stat_rate",
+                                                               "stat_steps", "tol")}
+    out["all_met"] = bool(all(r["met"] for r in out["end_state"]))
+    if formation_path:
+        form, fh = read(formation_path)
+        out["formation"] = dict(final_time=float(form["final_time"]),
+                                steps=int(form["steps"]),
+                                discretisation=str(form.get("discretisation", "grid")))
+    return out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("run")
+    p.add_argument("steady")
+    p.add_argument("out")
+    p.add_argument("--formation", default=None)
+    p.add_argument("--spectrum", default=None)
+    a = p.parse_args(argv)
+    spectra = json.load(open(a.spectrum)) if a.spectrum else None
+    res = summary(a.run, a.steady, a.formation, spectra)
+    with atomic_output(a.out) as tmp, open(tmp, "w") as f:
+        json.dump(res, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

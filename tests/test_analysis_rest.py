@@ -1,0 +1,38 @@
+"""The summary of a run toward rest (tether.analysis.rest) on a synthetic exponential
+approach whose answers are known."""
+import numpy as np
+import pytest
+
+from tether.analysis import rest
+
+
+def history(tau=50.0, t_end=500.0):
+    t = np.concatenate([np.linspace(1.0, 10.0, 30), np.geomspace(10.0, t_end, 60)[1:]])
+    gap = 0.05 * np.exp(-(t - 1.0) / tau)
+    return dict(time=t, velocity=-90.0 * (1.0 + gap), shape_rate=0.3 * gap,
+                comoving=2.0 * gap, dt=np.gradient(t), area_rel_error=np.zeros_like(t),
+                volume_rel_error=np.zeros_like(t))
+
+
+def test_closing_in_recovers_the_e_folding_time():
+    out = rest.closing_in(history(), -90.0, tau=50.0)
+    for k in ("velocity_gap_efold", "shape_rate_efold", "comoving_efold"):
+        assert out[k] == pytest.approx(50.0, rel=1e-9)
+    assert abs(out["velocity_gap_efold_vs_tau"]) < 1e-9
+
+
+def test_end_state_targets():
+    steady = {k: 1.0 for k in rest.TARGETS}
+    run = dict(steady, velocity=1.0 + 2e-5, tether_radius=1.0 + 5e-5)
+    rows = {r["quantity"]: r for r in rest.end_state(run, steady)}
+    assert not rows["velocity"]["met"] and rows["tether_radius"]["met"]
+    assert rows["velocity"]["relative_difference"] == pytest.approx(2e-5, rel=1e-6)
+
+
+def test_steps_reports_the_step_at_given_times_and_medians_by_decade():
+    h = history()
+    out = rest.steps(h)
+    assert out["count"] == len(h["time"])
+    assert set(out["at"]) == {"1.1", "2", "5", "10", "20", "50", "100"}
+    assert [m["t_to"] for m in out["medians"]][:3] == [2.0, 10.0, 100.0]
+    assert sum(m["steps"] for m in out["medians"]) == len(h["time"]) - 1
