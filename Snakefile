@@ -7,8 +7,9 @@
 #
 # Every configuration writes into its own run directory data/<run>/ (run name from the
 # config), so two configurations never share a file.  Stages, one rule file each:
-# states (simulate and extract) -> fit -> figures -> paper, plus dynamics, benchmarks and
-# studies.  Helpers and paths: rules/common.smk.
+# states (simulate and extract) -> fit -> figures -> paper, plus dynamics, the inference of
+# a tether's radius from measured quantities (infer), benchmarks and studies.  Helpers and
+# paths: rules/common.smk.
 
 from snakemake.utils import min_version
 
@@ -31,6 +32,7 @@ include: "rules/fit.smk"
 include: "rules/dynamics.smk"
 include: "rules/figures.smk"
 include: "rules/paper.smk"
+include: "rules/infer.smk"
 include: "rules/studies.smk"
 include: "rules/studies_stability.smk"
 include: "rules/benchmarks.smk"
@@ -48,6 +50,8 @@ localrules:
     fig3_profiles,
     fig4_tension,
     fig_lambda_sensitivity,
+    infer_loo,
+    fig_inference_loo,
     paper,
 
 

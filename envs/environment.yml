@@ -19,6 +19,7 @@ dependencies:
   - pytest=9.2.0
   - mpmath=1.3.0
   - sympy=1.14.0
+  - pint=0.25.3
   - pip
   - pip:
       - -e ..

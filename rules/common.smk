@@ -36,7 +36,8 @@ def state(delta, bo):
 CHAINS = {spell(c["delta"]): [spell(b) for b in c["bo"]] for c in config["chains"]}
 STATES = [state(d, b) for d, bos in CHAINS.items() for b in bos]
 FIG1 = config["fig1"]
-FIGURES = ["fig2_shapes", "fig3_profiles", "fig4_tension", "lambda_sensitivity"] + (
+FIGURES = ["fig2_shapes", "fig3_profiles", "fig4_tension", "lambda_sensitivity",
+           "inference_loo"] + (
     ["fig1_dynamics"] if FIG1["enabled"] else []
 )
 BENCH = config["benchmarks"]

@@ -3,7 +3,8 @@
 * ``tether drag``: axial drag of a rigid spheroid (:mod:`tether.cli.drag`);
 * ``tether steady``: one stationary settling vesicle (:mod:`tether.cli.steady`);
 * ``tether evolve``: the time-dependent settling (:mod:`tether.cli.evolve`);
-* ``tether stability``: the spectrum about a stationary state (:mod:`tether.cli.stability`).
+* ``tether stability``: the spectrum about a stationary state (:mod:`tether.cli.stability`);
+* ``tether infer``: a tether's radius from measured quantities (:mod:`tether.cli.infer`).
 
 Errors in the input are reported as one line naming the option and its accepted range,
 exit status 2, before any computation and with nothing written (the ranges of Delta and Bo
@@ -12,10 +13,11 @@ does not converge exits with status 3, writes nothing at the output path and exp
 on stderr.
 """
 import argparse
+import re
 import sys
 
 from .. import __version__
-from . import drag, evolve, stability, steady
+from . import drag, evolve, infer, stability, steady
 from .common import InputError, limit_blas_threads
 
 
@@ -29,17 +31,19 @@ def build_parser():
     steady.add_parser(sub)
     evolve.add_parser(sub)
     stability.add_parser(sub)
+    infer.add_parser(sub)
     return parser
 
 
 def attach_negative_numbers(argv):
     """``--opt -1e-9`` as ``--opt=-1e-9``: argparse takes "-1e-9", "-inf" for options
     (it recognises only plain negative numbers like "-1"), and would answer "expected one
-    argument" instead of checking the value against the option's range."""
+    argument" instead of checking the value against the option's range.  Likewise a
+    negative quantity with its unit (``--length -45um``): no option starts with a digit."""
     out = []
     for tok in argv:
         if (out and tok.startswith("-") and out[-1].startswith("--") and "=" not in out[-1]
-                and _is_number(tok)):
+                and (_is_number(tok) or re.match(r"-\.?[0-9]", tok))):
             out[-1] = f"{out[-1]}={tok}"
         else:
             out.append(tok)
