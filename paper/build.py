@@ -7,7 +7,7 @@ so two runs of one configuration write the same bytes.  The figures are linked r
 the write-up (../figures/*.png of the same run directory).  Usage:
 
     python paper/build.py OUT.md LAMBDA.json STATIONARY.csv BIE.csv STEADY_WP.csv
-        EVOLVE.h5 EVOLVE_WP.csv
+        EVOLVE.h5 EVOLVE_WP.csv [--stability SPECTRA.json] [--inference INFERENCE_LOO.json]
 """
 import json
 import sys
@@ -15,6 +15,7 @@ import sys
 import h5py
 import pandas as pd
 
+from tether.analysis.infer import alternatives_table, loo_table, percent
 from tether.analysis.spectra import spectrum_summary
 from tether.atomic import atomic_output
 
@@ -89,7 +90,45 @@ def stability_sentence(path, delta, bo):
     return out
 
 
-def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None):
+def inference_section(path):
+    """The leave-one-out accuracy of `tether infer`'s two routes (empty without the file)."""
+    if not path:
+        return []
+    with open(path) as f:
+        loo = json.load(f)
+    m, meta = loo["methods"], loo["meta"]
+    eq, fam = m["eq9|bootstrap|family_states"], m["family"]
+    return [
+        "## The paper's use for experiments: the tether radius from R2, L and v",
+        "",
+        "![leave-one-out inference](../figures/inference_loo.png)",
+        "",
+        "Paper: Eq. (9) \"could allow for computation of the minimal radius using measures of "
+        "the upper radius as well as the length and velocity of the tether\".  Here "
+        "(`tether infer`, docs/experiments.md): each of the "
+        f"{meta['n_states']} tethered states is inferred from its own R2, L and U with that "
+        "state removed from the table (lambda refitted, the family rebuilt and its error "
+        "factor recalibrated without it).  On the states where both routes answer "
+        f"({eq['n']}), Eq. (9) is off by {percent(eq['median_abs'])} (median; max "
+        f"{percent(eq['max_abs'])}) and the family interpolation by "
+        f"{percent(fam['median_abs'])} (max {percent(fam['max_abs'])}); {fam['outside']} "
+        "states lie on the hull of the others, where the family refuses to extrapolate.  "
+        "lambda's bootstrap interval is that of the mean lambda and covers "
+        f"{m['eq9|bootstrap']['coverage']:.2f} of the states at its nominal 0.95; the "
+        "interval of the states' scatter about Eq. (9) covers "
+        f"{m['eq9|scatter']['coverage']:.2f}.",
+        "",
+        *loo_table(loo),
+        "",
+        "The alternatives compared (no interval):",
+        "",
+        *alternatives_table(loo),
+        "",
+    ]
+
+
+def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None,
+         inference=None):
     fit = json.load(open(fit_json))
     st = pd.read_csv(table)
     b = pd.read_csv(bie, comment="#")
@@ -180,6 +219,7 @@ def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None
         "",
         *lambda_table(fit),
         "",
+        *inference_section(inference),
         "## Numbers against the paper",
         "",
         "| claim of the paper | this reproduction | source |",
@@ -226,9 +266,10 @@ def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    stability = None
-    if "--stability" in args:
-        i = args.index("--stability")
-        stability = args[i + 1]
-        del args[i:i + 2]
-    main(*args, stability=stability)
+    optional = {}
+    for flag in ("--stability", "--inference"):
+        if flag in args:
+            i = args.index(flag)
+            optional[flag[2:]] = args[i + 1]
+            del args[i:i + 2]
+    main(*args, **optional)

@@ -11,6 +11,7 @@ rule paper:
         evolve=f"{OUT}/evolve/fig1.h5",
         evolve_wp=f"{OUT}/benchmarks/evolve_work_precision.csv",
         figures=expand(f"{OUT}/figures/{{name}}.png", name=FIGURES),
+        inference=f"{OUT}/fit/inference_loo.json",
     output:
         f"{OUT}/paper/reproduction.md",
     params:
@@ -23,7 +24,7 @@ rule paper:
     shell:
         "python paper/build.py {output} {input.fit} {input.table} "
         "{input.bie} {input.steady_wp} {input.evolve} {input.evolve_wp} {params.stability} "
-        "2> {log}"
+        "--inference {input.inference} 2> {log}"
 
 
 rule paper_benchmarks:

@@ -313,3 +313,12 @@ def test_relaxation_times_are_read_from_the_files():
     assert rest["closing_in"]["velocity_gap_efold"] in values
     key = f"{lt['delta']:g}:{lt['bo']:g}"
     assert spectra["measured"][key]["tau"] in values
+
+
+def test_committed_write_up_carries_the_committed_leave_one_out():
+    loo = json.loads((FULL / "fit" / "inference_loo.json").read_text())
+    text = (FULL / "paper" / "reproduction.md").read_text()
+    for line in infer.loo_table(loo) + infer.alternatives_table(loo):
+        assert line in text
+    assert "![leave-one-out inference](../figures/inference_loo.png)" in text
+    assert (FULL / "figures" / "inference_loo.png").stat().st_size > 1000
