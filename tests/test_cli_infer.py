@@ -205,3 +205,13 @@ def test_a_table_without_enough_tethered_states_is_refused(capsys, tmp_path):
     table[table.has_tether.astype(bool)].head(2).to_csv(small, index=False)
     code, out, err = run(capsys, GOOD + ["--table", str(small)])
     assert code == 2 and out == "" and "--table" in err and "at least 3" in err
+
+
+def test_the_documented_defaults_are_the_module_constants():
+    ureg, temperature = cli.unit_registry(cli.DEFAULT_TEMPERATURE)
+    assert temperature == pytest.approx(analysis.DEFAULT_TEMPERATURE, rel=1e-15)
+    assert cli.parse(ureg, "--kappa", cli.DEFAULT_KAPPA, "[energy]") == pytest.approx(
+        analysis.DEFAULT_KAPPA_KT * analysis.BOLTZMANN * analysis.DEFAULT_TEMPERATURE,
+        rel=1e-15)
+    assert cli.parse(ureg, "--eta", cli.DEFAULT_ETA, "[mass] / [length] / [time]") == \
+        pytest.approx(analysis.WATER_VISCOSITY_20C, rel=1e-15)
