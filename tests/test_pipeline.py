@@ -81,8 +81,9 @@ def test_two_runs_write_the_same_science_bytes(reduced_run, tmp_path):
     proc = snakemake(second, "--cores", "2", "--configfile", "config/ci.yaml")
     assert proc.returncode == 0, proc.stderr[-4000:]
     a, b = science_hashes(first / RUN), science_hashes(second / RUN)
-    # every state, the table, the fit JSON and its macros, four figures as PDF and PNG
-    assert len(a) == sum(len(c["bo"]) for c in CI["chains"]) + 3 + 8, sorted(a)
+    # every state, the table, the fit JSON and its macros, the inference's leave-one-out
+    # table and summary, five figures as PDF and PNG
+    assert len(a) == sum(len(c["bo"]) for c in CI["chains"]) + 3 + 2 + 10, sorted(a)
     assert a == b, sorted(k for k in a if a[k] != b.get(k))
 
 
