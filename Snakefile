@@ -7,8 +7,8 @@
 #
 # Every configuration writes into its own run directory data/<run>/ (run name from the
 # config), so two configurations never share a file.  Stages, one rule file each:
-# states (simulate and extract) -> fit -> figures -> paper, plus dynamics, benchmarks and
-# studies.  Helpers and paths: rules/common.smk.
+# states (simulate and extract) -> fit -> figures -> paper -> digests, plus dynamics,
+# benchmarks and studies.  Helpers and paths: rules/common.smk.
 
 from snakemake.utils import min_version
 
@@ -31,6 +31,7 @@ include: "rules/fit.smk"
 include: "rules/dynamics.smk"
 include: "rules/figures.smk"
 include: "rules/paper.smk"
+include: "rules/digests.smk"
 include: "rules/studies.smk"
 include: "rules/studies_stability.smk"
 include: "rules/benchmarks.smk"
@@ -49,6 +50,7 @@ localrules:
     fig4_tension,
     fig_lambda_sensitivity,
     paper,
+    science_digests,
 
 
 # The states and the Fig. 1 run are inputs of `all` so that a fresh clone computes them
@@ -63,3 +65,12 @@ rule all:
         f"{OUT}/tables/stationary.csv",
         f"{OUT}/runtime/runtime.csv",
         [f"{OUT}/paper/reproduction.md"] if FIG1["enabled"] else [],
+        f"{OUT}/digests.json",
+
+
+# A job that failed leaves the previous version of its committed outputs in place
+# (committed() in rules/common.smk); mark those of every unfinished job out of date, so
+# that the next run computes them again, and say which states are missing and why.
+onerror:
+    mark_unfinished_outputs_stale(workflow)
+    report_missing_states(workflow)

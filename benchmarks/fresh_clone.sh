@@ -4,10 +4,11 @@
 #
 #   bash benchmarks/fresh_clone.sh [WORKDIR]      (default WORKDIR: a new directory in /tmp)
 #
-# Writes data/full/runtime/fresh_clone.txt in this checkout: the commit, the seconds of
+# Writes benchmarks/records/fresh_clone.txt in this checkout: the commit, the seconds of
 # `pip install ...` and of `snakemake --cores 2`, and the tracked files the run changed
-# (`git status --short` in the clone: science outputs must not appear there, timing records
-# under data/full/runtime/ may).
+# (`git status --short` in the clone: none should appear; the run writes its timing records
+# into data/full/runtime/, which git ignores, and its digests.json says which science
+# output differs).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 work=${1:-$(mktemp -d /tmp/tether-fresh-XXXX)}
@@ -30,5 +31,5 @@ changed=$(git status --short --untracked-files=no)
     echo "snakemake_jobs $(grep -c '^Finished jobid' "$work/snakemake.log" || true)"
     echo "# tracked files changed by the run (git status --short):"
     if [ -n "$changed" ]; then printf '%s\n' "$changed"; else echo "(none)"; fi
-} > "$here/data/full/runtime/fresh_clone.txt"
-cat "$here/data/full/runtime/fresh_clone.txt"
+} > "$here/benchmarks/records/fresh_clone.txt"
+cat "$here/benchmarks/records/fresh_clone.txt"

@@ -5,8 +5,10 @@
 # represent it across the whole range of excess area, not to fit any value: six of its
 # fourteen chains, both ends of its Delta range (0.3, 1.3), the chain of Figs. 2 and 3
 # (0.93) and three spread between (0.5, 0.7, 1.1), and in each chain the first, middle and
-# last Bond number of its window.  The fit therefore
-# estimates the same quantity as the full sweep's (docs/lambda.md gives the offset).
+# last Bond number of its window; but the Delta = 1.1 chain ends at Bo = 400, one state
+# before its window's end, for cost: continuing to 450 needs steps of 3-4 in Bo and took
+# more than half of the reduced run's CPU time.  The fit therefore estimates the same
+# quantity as the full sweep's (docs/lambda.md, "lambda in CI", gives the offset).
 run: ci               # every output goes to data/ci/
 
 steady:
@@ -21,7 +23,7 @@ chains:
   - {delta: 0.5, bo: [450, 600, 700]}
   - {delta: 0.7, bo: [304, 450, 600]}
   - {delta: 0.93, bo: [59, 304, 500]}
-  - {delta: 1.1, bo: [200, 350, 450]}
+  - {delta: 1.1, bo: [200, 304, 400]}
   - {delta: 1.3, bo: [180, 260, 340]}
 
 fig1:

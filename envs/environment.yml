@@ -17,6 +17,8 @@ dependencies:
   - jsonschema=4.26.0
   - snakemake=9.27.1
   - pytest=9.2.0
+  - pytest-xdist=3.9.0
+  - execnet=2.1.2
   - mpmath=1.3.0
   - sympy=1.14.0
   - pip

@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tether.atomic import atomic_output  # noqa: E402
+from tether.steady.files import check_state_file  # noqa: E402
 
 plt.rcParams.update({"font.size": 9, "axes.linewidth": 0.8, "savefig.bbox": "tight",
                      "figure.dpi": 110})
@@ -31,7 +32,9 @@ DAUGHTER_LABELS = {"daughter_radius_pole": "$R_2$: rear-pole curvature",
 
 
 def read_profile(path):
-    """(attrs, s, r, z, tension) of a ``tether steady`` HDF5 file."""
+    """(attrs, s, r, z, tension) of a ``tether steady`` HDF5 file (StateFileError, naming
+    the file, if it is damaged or of another format)."""
+    check_state_file(path)
     with h5py.File(path, "r") as f:
         attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
         return attrs, f["s"][()], f["r"][()], f["z"][()], f["tension"][()]

@@ -21,7 +21,7 @@ rule benchmarks:
 rule bie_work_precision:
     """Drag error against wall time for rigid spheroids of aspect ratio 1-200."""
     output:
-        f"{OUT}/benchmarks/bie_work_precision.csv",
+        committed(f"{OUT}/benchmarks/bie_work_precision.csv"),
     params:
         repeats=BENCH["bie"]["repeats"],
         quick="--quick" if BENCH["bie"]["quick"] else "",
@@ -41,9 +41,9 @@ rule fig_bie_work_precision:
     input:
         f"{OUT}/benchmarks/bie_work_precision.csv",
     output:
-        pdf=f"{OUT}/figures/bie_work_precision.pdf",
-        png=f"{OUT}/figures/bie_work_precision.png",
-        md=f"{OUT}/benchmarks/bie_summary.md",
+        pdf=committed(f"{OUT}/figures/bie_work_precision.pdf"),
+        png=committed(f"{OUT}/figures/bie_work_precision.png"),
+        md=committed(f"{OUT}/benchmarks/bie_summary.md"),
     log:
         f"{LOGS}/fig_bie_work_precision.log",
     conda:
@@ -56,7 +56,7 @@ rule fig_bie_work_precision:
 rule steady_work_precision:
     """Accuracy against time of the stationary solver, from a neighbouring state."""
     output:
-        f"{OUT}/benchmarks/steady_work_precision.csv",
+        committed(f"{OUT}/benchmarks/steady_work_precision.csv"),
     log:
         f"{LOGS}/steady_work_precision.log",
     benchmark:
@@ -72,9 +72,9 @@ rule fig_steady_work_precision:
     input:
         f"{OUT}/benchmarks/steady_work_precision.csv",
     output:
-        pdf=f"{OUT}/figures/steady_work_precision.pdf",
-        png=f"{OUT}/figures/steady_work_precision.png",
-        md=f"{OUT}/benchmarks/steady_summary.md",
+        pdf=committed(f"{OUT}/figures/steady_work_precision.pdf"),
+        png=committed(f"{OUT}/figures/steady_work_precision.png"),
+        md=committed(f"{OUT}/benchmarks/steady_summary.md"),
     log:
         f"{LOGS}/fig_steady_work_precision.log",
     conda:
@@ -87,7 +87,7 @@ rule fig_steady_work_precision:
 rule evolve_work_precision:
     """Error at a fixed time against cost of the time stepper, tolerance and grid sweeps."""
     output:
-        f"{OUT}/benchmarks/evolve_work_precision.csv",
+        committed(f"{OUT}/benchmarks/evolve_work_precision.csv"),
     log:
         f"{LOGS}/evolve_work_precision.log",
     benchmark:
@@ -103,9 +103,9 @@ rule fig_evolve_work_precision:
     input:
         f"{OUT}/benchmarks/evolve_work_precision.csv",
     output:
-        pdf=f"{OUT}/figures/evolve_work_precision.pdf",
-        png=f"{OUT}/figures/evolve_work_precision.png",
-        md=f"{OUT}/benchmarks/evolve_summary.md",
+        pdf=committed(f"{OUT}/figures/evolve_work_precision.pdf"),
+        png=committed(f"{OUT}/figures/evolve_work_precision.png"),
+        md=committed(f"{OUT}/benchmarks/evolve_summary.md"),
     log:
         f"{LOGS}/fig_evolve_work_precision.log",
     conda:
@@ -121,7 +121,7 @@ rule blas_threads:
     constant, not workflow.cores: that is undefined in `snakemake --unlock` and on a
     cluster)."""
     output:
-        f"{OUT}/benchmarks/blas_threads.csv",
+        committed(f"{OUT}/benchmarks/blas_threads.csv"),
     log:
         f"{LOGS}/blas_threads.log",
     threads: 2
@@ -136,8 +136,8 @@ rule fig1_schemes:
     other core (the condition of a workflow job); it asks for both cores so that no other
     job runs beside it."""
     output:
-        json=f"{OUT}/benchmarks/fig1_schemes.json",
-        md=f"{OUT}/benchmarks/fig1_schemes.md",
+        json=committed(f"{OUT}/benchmarks/fig1_schemes.json"),
+        md=committed(f"{OUT}/benchmarks/fig1_schemes.md"),
     params:
         runs=f"{OUT}/benchmarks/fig1_schemes_runs",
     log:
@@ -159,7 +159,7 @@ rule step_profile:
     input:
         f"{OUT}/evolve/fig1.h5",
     output:
-        f"{OUT}/benchmarks/step_profile.json",
+        committed(f"{OUT}/benchmarks/step_profile.json"),
     log:
         f"{LOGS}/step_profile.log",
     threads: 1
@@ -173,7 +173,7 @@ rule kernel_derivative_cost:
     """One velocity of the kernel derivative as vector products or through the matrix S_g,
     in turn, N = 352-2112 (about 75 s); both cores, so that nothing runs beside it."""
     output:
-        f"{OUT}/benchmarks/kernel_derivative_cost.csv",
+        committed(f"{OUT}/benchmarks/kernel_derivative_cost.csv"),
     log:
         f"{LOGS}/kernel_derivative_cost.log",
     benchmark:
@@ -188,7 +188,7 @@ rule kernel_derivative_cost:
 rule reach:
     """Continuation in Bo at fixed Delta until Bo_max, a stall or the wall-time limit."""
     output:
-        f"{OUT}/reach/d{{delta}}.csv",
+        committed(f"{OUT}/reach/d{{delta}}.csv"),
     params:
         bo_max=REACH["bo_max"],
         wall=REACH["wall_limit"],
@@ -209,8 +209,8 @@ rule fig_continuation_reach:
     input:
         [f"{OUT}/reach/d{spell(d)}.csv" for d in REACH["deltas"]],
     output:
-        pdf=f"{OUT}/figures/continuation_reach.pdf",
-        png=f"{OUT}/figures/continuation_reach.png",
+        pdf=committed(f"{OUT}/figures/continuation_reach.pdf"),
+        png=committed(f"{OUT}/figures/continuation_reach.png"),
     log:
         f"{LOGS}/fig_continuation_reach.log",
     conda:
@@ -254,8 +254,8 @@ rule hard_cases:
         reach=[f"{OUT}/reach/d{spell(d)}.csv" for d in REACH["deltas"]],
         evolve_hard=expand(f"{OUT}/evolve/hard/{{case}}.json", case=EVOLVE_HARD_CASES),
     output:
-        csv=f"{OUT}/tables/hard_cases.csv",
-        md=f"{OUT}/tables/hard_cases.md",
+        csv=committed(f"{OUT}/tables/hard_cases.csv"),
+        md=committed(f"{OUT}/tables/hard_cases.md"),
     log:
         f"{LOGS}/hard_cases.log",
     conda:

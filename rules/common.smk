@@ -3,12 +3,18 @@
 # Every output of a configuration lies under its run directory OUT = data/<run>/: states,
 # tables, fit, figures, write-up, benchmarks, timing records (OUT/runtime) and logs.  The
 # configuration is checked first (by tether.workflow.check_config, against the
-# schema, then the cases); bad input stops the workflow with exit status 2.
+# schema, then the cases); bad input stops the workflow with exit status 2, and so does a
+# run directory that cannot be written.  Then the cached HDF5 outputs that rules read are
+# checked (tether.workflow.set_aside_unusable): a damaged one is moved aside, reported in
+# one line, and computed again.
 
 import os
 import sys
 
-from tether.workflow import ConfigError, check_config, spell, state_name
+from tether.evolve.files import record_problem
+from tether.steady.files import state_problem
+from tether.workflow import (ConfigError, check_config, check_run_directory,
+                             set_aside_unusable, spell, state_name)
 
 # Every job is single-threaded (one thread each, two jobs share the two cores): two jobs
 # with 2 OpenBLAS threads each made a 1056 x 1056 solve 10x slower (BENCHMARKS.md 4d).
@@ -24,6 +30,11 @@ except ConfigError as err:
 # conda: paths in a rule file are relative to that file
 ENV = "../envs/environment.yml"
 OUT = f"data/{config['run']}"
+try:
+    check_run_directory(OUT)
+except ConfigError as err:
+    sys.stderr.write(f"config error: {err}\n")
+    sys.exit(2)
 RUNTIME = f"{OUT}/runtime"
 LOGS = f"{OUT}/logs"
 
@@ -46,6 +57,63 @@ EVOLVE_HARD_CASES = {f"d{spell(c['delta'])}_bo{spell(c['bo'])}": c for c in EVOL
 LONG_TIME = BENCH.get("long_time")
 LONG_TIME_CASE = f"d{spell(LONG_TIME['delta'])}_bo{spell(LONG_TIME['bo'])}" if LONG_TIME else None
 LONG_TIME_STEADY = state(LONG_TIME["delta"], LONG_TIME["bo"]) if LONG_TIME else []
+
+
+# Cached outputs that rules read, checked before the DAG is built: Snakemake judges a file by
+# its existence and its time stamp, so a damaged state (a full disk, a killed copy) would
+# otherwise be read by every rule downstream; set aside, it is computed again.  The Fig. 1
+# runs' checkpoints (.partial) are read by --resume.
+FIG1_RUNS = [
+    f"{OUT}/evolve/{name}{ext}"
+    for name in (["fig1.h5", "fig1_rest.h5"] if FIG1["enabled"] else [])
+    for ext in ("", ".partial")
+]
+for _line in set_aside_unusable(STATES, state_problem) + set_aside_unusable(
+    FIG1_RUNS, record_problem
+):
+    sys.stderr.write(f"{_line}\n")
+
+
+def committed(path):
+    """An output that the repository commits (data/full/, data/ci/): Snakemake neither
+    removes it before its job runs nor after the job fails (it restores the previous file),
+    so a failed or killed job leaves the committed file in place; the jobs write it
+    atomically.  The Snakefile's onerror makes a restored file older than its inputs, so
+    the next run computes it again."""
+    return update(path)
+
+
+def mark_unfinished_outputs_stale(workflow):
+    """Make the next run compute again the committed() outputs of every job of this run
+    that did not finish: Snakemake restored them with a new time stamp and recorded the
+    failed job's inputs as theirs.  Their time goes back to 1970 (1 s: Snakemake reads 0 as
+    no time; git compares contents, not times) and their metadata record is dropped."""
+    from snakemake.io import is_flagged
+
+    for job in workflow.dag.needrun_jobs(exclude_finished=True):
+        for f in job.output:
+            if is_flagged(f, "update") and os.path.exists(f):
+                os.utime(f, (1, 1))
+                workflow.persistence.cleanup_metadata(f)
+
+
+def report_missing_states(workflow):
+    """One line on stderr for each state this run did not compute: what its job's log says
+    last (tether steady's diagnosis), or that the job did not run."""
+    for job in workflow.dag.needrun_jobs(exclude_finished=True):
+        if job.rule.name != "steady_state":
+            continue
+        log = str(job.log[0])
+        last = ""
+        if os.path.exists(log):
+            with open(log) as f:
+                lines = [line.strip() for line in f if line.strip()]
+            last = lines[-1] if lines else ""
+        why = (f"{last} (log: {log})" if last else
+               "its job did not run (the run stopped first, or the state it continues "
+               "from is missing)")
+        sys.stderr.write(f"missing state {job.output[0]}, needed by the table, the fit and "
+                         f"the figures: {why}\n")
 
 
 def seed_of(wildcards):

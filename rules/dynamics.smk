@@ -43,7 +43,7 @@ rule evolve_fig1_rest:
         evolve=f"{OUT}/evolve/fig1.h5",
         steady=state(FIG1["delta"], FIG1["bo"]),
     output:
-        f"{OUT}/evolve/fig1_rest_status.json",
+        committed(f"{OUT}/evolve/fig1_rest_status.json"),
     params:
         run=f"{OUT}/evolve/fig1_rest.h5",
         delta=FIG1["delta"],

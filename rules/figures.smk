@@ -9,8 +9,8 @@ rule fig2_shapes:
     input:
         FIG2,
     output:
-        pdf=f"{OUT}/figures/fig2_shapes.pdf",
-        png=f"{OUT}/figures/fig2_shapes.png",
+        pdf=committed(f"{OUT}/figures/fig2_shapes.pdf"),
+        png=committed(f"{OUT}/figures/fig2_shapes.png"),
     log:
         f"{LOGS}/fig2_shapes.log",
     conda:
@@ -24,8 +24,8 @@ rule fig3_profiles:
         top=FIG3_TOP,
         bottom=FIG3_BOTTOM,
     output:
-        pdf=f"{OUT}/figures/fig3_profiles.pdf",
-        png=f"{OUT}/figures/fig3_profiles.png",
+        pdf=committed(f"{OUT}/figures/fig3_profiles.pdf"),
+        png=committed(f"{OUT}/figures/fig3_profiles.png"),
     log:
         f"{LOGS}/fig3_profiles.log",
     conda:
@@ -40,8 +40,8 @@ rule fig4_tension:
         table=f"{OUT}/tables/stationary.csv",
         fit=f"{OUT}/fit/lambda.json",
     output:
-        pdf=f"{OUT}/figures/fig4_tension.pdf",
-        png=f"{OUT}/figures/fig4_tension.png",
+        pdf=committed(f"{OUT}/figures/fig4_tension.pdf"),
+        png=committed(f"{OUT}/figures/fig4_tension.png"),
     log:
         f"{LOGS}/fig4_tension.log",
     conda:
@@ -56,8 +56,8 @@ rule fig_lambda_sensitivity:
     input:
         f"{OUT}/fit/lambda.json",
     output:
-        pdf=f"{OUT}/figures/lambda_sensitivity.pdf",
-        png=f"{OUT}/figures/lambda_sensitivity.png",
+        pdf=committed(f"{OUT}/figures/lambda_sensitivity.pdf"),
+        png=committed(f"{OUT}/figures/lambda_sensitivity.png"),
     log:
         f"{LOGS}/fig_lambda_sensitivity.log",
     conda:
@@ -71,8 +71,8 @@ rule fig1_dynamics:
         evolve=f"{OUT}/evolve/fig1.h5",
         steady=state(FIG1["delta"], FIG1["bo"]),
     output:
-        pdf=f"{OUT}/figures/fig1_dynamics.pdf",
-        png=f"{OUT}/figures/fig1_dynamics.png",
+        pdf=committed(f"{OUT}/figures/fig1_dynamics.pdf"),
+        png=committed(f"{OUT}/figures/fig1_dynamics.png"),
     params:
         # the stability study's committed result (target studies, about 4 hours): read if
         # present, not an input, so that the default run does not recompute it

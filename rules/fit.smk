@@ -6,8 +6,8 @@ rule fit_lambda:
     input:
         f"{OUT}/tables/stationary.csv",
     output:
-        json=f"{OUT}/fit/lambda.json",
-        tex=f"{OUT}/paper/lambda.tex",
+        json=committed(f"{OUT}/fit/lambda.json"),
+        tex=committed(f"{OUT}/paper/lambda.tex"),
     params:
         min_aspect=config["fit"]["min_aspect_ratio"],
         boot=config["fit"]["bootstrap"],

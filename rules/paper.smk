@@ -12,7 +12,7 @@ rule paper:
         evolve_wp=f"{OUT}/benchmarks/evolve_work_precision.csv",
         figures=expand(f"{OUT}/figures/{{name}}.png", name=FIGURES),
     output:
-        f"{OUT}/paper/reproduction.md",
+        committed(f"{OUT}/paper/reproduction.md"),
     params:
         # the stability study's committed result, read if present (as for Fig. 1)
         stability=f"--stability {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
@@ -38,7 +38,7 @@ rule paper_benchmarks:
         stability=f"{OUT}/benchmarks/stability_spectra.md",
         schemes=f"{OUT}/benchmarks/fig1_schemes.md",
     output:
-        f"{OUT}/paper/benchmarks.md",
+        committed(f"{OUT}/paper/benchmarks.md"),
     params:
         long_time=f"--long-time {OUT}/benchmarks/long_time_comparison.md" if LONG_TIME else "",
     log:

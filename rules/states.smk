@@ -44,7 +44,7 @@ rule stationary_table:
     input:
         STATES,
     output:
-        f"{OUT}/tables/stationary.csv",
+        committed(f"{OUT}/tables/stationary.csv"),
     log:
         f"{LOGS}/stationary_table.log",
     conda:

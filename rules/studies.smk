@@ -49,7 +49,7 @@ rule fig1_diagnosis:
         steady=state(FIG1["delta"], FIG1["bo"]),
         continued=f"{OUT}/evolve/fig1_continued.h5",
     output:
-        f"{OUT}/benchmarks/fig1_diagnosis.json",
+        committed(f"{OUT}/benchmarks/fig1_diagnosis.json"),
     log:
         f"{LOGS}/fig1_diagnosis.log",
     benchmark:
@@ -68,7 +68,7 @@ rule slow_manifold_step:
     input:
         f"{OUT}/evolve/fig1_continued.h5",
     output:
-        f"{OUT}/benchmarks/slow_manifold_step.json",
+        committed(f"{OUT}/benchmarks/slow_manifold_step.json"),
     log:
         f"{LOGS}/slow_manifold_step.log",
     benchmark:
@@ -87,7 +87,7 @@ rule frozen_jacobian_modes:
     input:
         f"{OUT}/evolve/fig1.h5",
     output:
-        f"{OUT}/benchmarks/frozen_jacobian_modes.json",
+        committed(f"{OUT}/benchmarks/frozen_jacobian_modes.json"),
     log:
         f"{LOGS}/frozen_jacobian_modes.log",
     threads: 1
@@ -103,7 +103,7 @@ rule stepper_variants:
     input:
         f"{OUT}/evolve/fig1.h5",
     output:
-        f"{OUT}/benchmarks/stepper_variants.json",
+        committed(f"{OUT}/benchmarks/stepper_variants.json"),
     log:
         f"{LOGS}/stepper_variants.log",
     benchmark:
@@ -122,7 +122,7 @@ rule exact_jacobian_probe:
     input:
         f"{OUT}/evolve/fig1_continued.h5",
     output:
-        f"{OUT}/benchmarks/exact_jacobian_probe.json",
+        committed(f"{OUT}/benchmarks/exact_jacobian_probe.json"),
     log:
         f"{LOGS}/exact_jacobian_probe.log",
     benchmark:
@@ -163,8 +163,8 @@ rule long_time_comparison:
         evolve=f"{OUT}/evolve/long_time/{LONG_TIME_CASE}.h5",
         steady=LONG_TIME_STEADY,
     output:
-        json=f"{OUT}/benchmarks/long_time_comparison.json",
-        md=f"{OUT}/benchmarks/long_time_comparison.md",
+        json=committed(f"{OUT}/benchmarks/long_time_comparison.json"),
+        md=committed(f"{OUT}/benchmarks/long_time_comparison.md"),
     log:
         f"{LOGS}/long_time_comparison.log",
     conda:
@@ -180,8 +180,8 @@ rule fig_long_time:
         evolve=f"{OUT}/evolve/long_time/{LONG_TIME_CASE}.h5",
         steady=LONG_TIME_STEADY,
     output:
-        pdf=f"{OUT}/figures/long_time.pdf",
-        png=f"{OUT}/figures/long_time.png",
+        pdf=committed(f"{OUT}/figures/long_time.pdf"),
+        png=committed(f"{OUT}/figures/long_time.png"),
     log:
         f"{LOGS}/fig_long_time.log",
     conda:

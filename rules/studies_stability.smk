@@ -17,8 +17,8 @@ rule stability_spectra:
         states=[state(d, b) for d, b in STABILITY_CASES],
         script="studies/stability_spectra.py",
     output:
-        json=f"{OUT}/benchmarks/stability_spectra.json",
-        md=f"{OUT}/benchmarks/stability_spectra.md",
+        json=committed(f"{OUT}/benchmarks/stability_spectra.json"),
+        md=committed(f"{OUT}/benchmarks/stability_spectra.md"),
     params:
         # the states' directory (d<Delta>/bo<Bo>.h5 below it), from the first state's path
         states=lambda wildcards, input: os.path.dirname(os.path.dirname(input.states[0])),
@@ -43,8 +43,8 @@ rule fig_stability_spectra:
         spectra=f"{OUT}/benchmarks/stability_spectra.json",
         script="figures/stability_spectra.py",
     output:
-        pdf=f"{OUT}/figures/stability_spectra.pdf",
-        png=f"{OUT}/figures/stability_spectra.png",
+        pdf=committed(f"{OUT}/figures/stability_spectra.pdf"),
+        png=committed(f"{OUT}/figures/stability_spectra.png"),
     log:
         f"{LOGS}/fig_stability_spectra.log",
     conda:

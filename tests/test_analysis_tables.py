@@ -4,19 +4,25 @@ import numpy as np
 import pandas as pd
 
 from tether.analysis import runtime, tables
-from tether.steady.files import PROVENANCE_ATTRS
+from tether.steady.files import (ALWAYS_ATTRS, FORMAT, PROFILE_DATASETS, PROVENANCE_ATTRS,
+                                 SOLVER_DATASETS)
 
 
 def fake_state(path, delta, bo, **extra):
+    """A file with everything tether steady always writes (the readers check it), made-up
+    values."""
     path.parent.mkdir(parents=True, exist_ok=True)
     with h5py.File(path, "w") as f:
-        attrs = dict(delta=delta, bo=bo, velocity=-bo / 4.5, tether_radius=0.03, n_nodes=300,
+        attrs = dict(dict.fromkeys(ALWAYS_ATTRS, 0.0), format=FORMAT, delta=delta, bo=bo,
+                     velocity=-bo / 4.5, tether_radius=0.03, n_nodes=300,
                      outer_iterations=12, wall_seconds=1.5, bie_seconds=0.4,
                      newton_seconds=0.9, continuation_seconds=7.0, version="0.1.0+gabc",
                      has_tether=True, **extra)
         for k, v in attrs.items():
             f.attrs[k] = v
-        f.create_dataset("r", data=np.linspace(0, 1, 5))    # not a scalar: not a column
+        for name in PROFILE_DATASETS + SOLVER_DATASETS:     # not scalars: not columns
+            f.create_dataset(name, data=np.linspace(0, 1, 5))
+        f["solver"].attrs["n"] = 16
 
 
 def test_rows_sorted_and_provenance_left_out(tmp_path):

@@ -32,3 +32,13 @@ def test_tex_macros_carry_the_same_headline():
     fit = json.loads((FULL / "fit" / "lambda.json").read_text())
     tex = (FULL / "paper" / "lambda.tex").read_text()
     assert f"\\newcommand{{\\lambdafit}}{{{fit['lambda']:.3f}}}" in tex
+
+
+def test_lambda_in_ci_quotes_the_committed_reduced_run():
+    ci = json.loads((ROOT / "data" / "ci" / "fit" / "lambda.json").read_text())
+    full = json.loads((FULL / "fit" / "lambda.json").read_text())
+    text = (ROOT / "docs" / "lambda.md").read_text()
+    section = " ".join(text[text.index("## lambda in CI"):].split())
+    assert (f"lambda = {ci['lambda']:.4f} [{ci['ci_low']:.3f}, {ci['ci_high']:.3f}] "
+            f"({ci['n_states']} states") in section
+    assert f"{abs(ci['lambda'] - full['lambda']):.4f} from the full run" in section

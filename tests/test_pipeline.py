@@ -1,15 +1,23 @@
 """End to end: the reduced Snakemake DAG (config/ci.yaml, run directory data/ci/).
 
-One uninterrupted run (a fixture with scope="session") from an empty copy of the workflow;
-the tests check its results (the lambda fit against the paper and against the committed full
-run),
-that a second run from scratch writes the same bytes, and that a run killed at a random
-point recovers with the README's commands, keeps what was finished and ends with the same
-bytes.  Slow: a few minutes each.
+One run (a fixture with scope="session") from an empty copy of the workflow, killed with
+SIGKILL at a random point and recovered with the README's commands.  The tests check that
+the kill left no half-written output and that the recovery kept every finished state; that
+the run wrote the committed reference bytes (data/ci/digests.json: every state less its
+timings, the table, the fit, the figures; data/ci/tables/stationary.csv and
+data/ci/fit/lambda.json themselves); its lambda against the paper and the committed full
+run; that a figure is rebuilt from the cache alone; and, on copies of the run, that a
+damaged state and a damaged Fig. 1 run file are set aside and computed again, and that a
+failed job leaves the committed outputs in place.  Slow: about two minutes on two cores.
+
+After a change of the numerics or of the figures, the reference is that of a new run:
+``snakemake --cores 2 --configfile config/ci.yaml`` in a clean checkout, then commit
+data/ci/digests.json, data/ci/tables/stationary.csv and data/ci/fit/lambda.json.
 """
 import json
 import os
 import random
+import shutil
 import signal
 import time
 from pathlib import Path
@@ -18,32 +26,99 @@ import pandas as pd
 import pytest
 import yaml
 
-from workflow_helpers import (ROOT, incomplete_outputs, science_hashes, snakemake,
-                              stale_temporaries, workflow_copy)
+from tether.digests import run_digests
+from workflow_helpers import (ROOT, incomplete_outputs, snakemake, stale_temporaries,
+                              workflow_copy)
+
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("reduced_run")]
 
 CI = yaml.safe_load((ROOT / "config" / "ci.yaml").read_text())
 RUN = Path("data") / CI["run"]
+N_STATES = sum(len(c["bo"]) for c in CI["chains"])
+CONFIG = ("--configfile", "config/ci.yaml")
+
+
+def _kill_point(seed):
+    """Kill once this many states are written (at least one finished, at least two jobs
+    left), and this many seconds later."""
+    rng = random.Random(seed)
+    return rng.randint(1, N_STATES - 2), rng.uniform(0.0, 3.0)
 
 
 @pytest.fixture(scope="session")
 def reduced_run(tmp_path_factory):
-    """An uninterrupted run of the reduced configuration: (directory, seconds)."""
+    """The reduced run, killed at a random point and recovered:
+    (directory, {finished state: mtime at the kill}, seed)."""
+    seed = int(os.environ.get("TETHER_FAULT_SEED", time.time_ns() % 2 ** 31))
+    n_before, delay = _kill_point(seed)
+    print(f"fault injection: seed {seed}, SIGKILL {delay:.1f} s after {n_before} of "
+          f"{N_STATES} states")
     where = workflow_copy(tmp_path_factory.mktemp("reduced"))
-    t0 = time.perf_counter()
-    proc = snakemake(where, "--cores", "2", "--configfile", "config/ci.yaml")
-    seconds = time.perf_counter() - t0
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    return where, seconds
-
-
-@pytest.mark.slow
-def test_reduced_workflow_end_to_end(reduced_run):
-    where, seconds = reduced_run
-    print(f"reduced workflow: {seconds:.0f} s")
     out = where / RUN
+    proc = snakemake(where, "--cores", "2", *CONFIG, wait=False)
+    deadline = None
+    while proc.poll() is None:
+        bad = incomplete_outputs(out)
+        assert not bad, f"half-written outputs while running: {bad}"
+        if deadline is None and len(list(out.glob("states/*/*.h5"))) >= n_before:
+            deadline = time.perf_counter() + delay
+        if deadline is not None and time.perf_counter() >= deadline:
+            os.killpg(proc.pid, signal.SIGKILL)
+            break
+        time.sleep(0.2)
+    proc.wait()
+    time.sleep(0.5)        # the jobs of the killed group are gone with it
+    assert proc.returncode == -signal.SIGKILL, (
+        f"the run ended (status {proc.returncode}) before the kill point: "
+        + (where / "snakemake.out").read_text()[-3000:])
+    assert not incomplete_outputs(out)
+    finished = {p: p.stat().st_mtime_ns for p in sorted(out.glob("states/*/*.h5"))}
+    # the recovery documented in the README
+    unlock = snakemake(where, "--unlock", *CONFIG)
+    assert unlock.returncode == 0, unlock.stderr[-2000:]
+    again = snakemake(where, "--cores", "2", *CONFIG, "--rerun-incomplete")
+    assert again.returncode == 0, again.stderr[-4000:]
+    print(f"fault injection: {len(finished)} finished states kept")
+    return where, finished, seed
+
+
+def _run_copy(reduced_run, dest):
+    """A copy of the recovered run (outputs, time stamps and Snakemake's records)."""
+    shutil.copytree(reduced_run[0], dest, symlinks=True)
+    return dest
+
+
+def test_killed_run_recovers_and_keeps_the_finished_states(reduced_run):
+    where, finished, seed = reduced_run
+    assert finished, f"seed {seed}: no state was finished at the kill"
+    for p, mtime in finished.items():
+        assert p.stat().st_mtime_ns == mtime, f"{p} was recomputed (seed {seed})"
+    assert not stale_temporaries(where / "data")
+    # the run wrote nothing outside its own run directory
+    assert sorted(p.name for p in (where / "data").iterdir()) == [CI["run"]]
+
+
+def test_the_run_writes_the_committed_science_bytes(reduced_run):
+    out = reduced_run[0] / RUN
+    written = json.loads((out / "digests.json").read_text())
+    # the digests file says what the outputs hold: recomputed here from the files
+    assert written == run_digests(out, [out / k for k in written])
+    # every state, the table, the fit JSON and its macros, four figures as PDF and PNG
+    assert len(written) == N_STATES + 3 + 8, sorted(written)
+    reference = json.loads((ROOT / RUN / "digests.json").read_text())
+    differ = sorted(k for k in set(written) | set(reference)
+                    if written.get(k) != reference.get(k))
+    assert not differ, (f"these outputs differ from the committed data/ci/digests.json: "
+                        f"{differ} (see this module's docstring)")
+    for committed in ("tables/stationary.csv", "fit/lambda.json", "digests.json"):
+        assert (out / committed).read_bytes() == (ROOT / RUN / committed).read_bytes()
+
+
+def test_lambda_against_the_paper_and_the_full_run(reduced_run):
+    out = reduced_run[0] / RUN
     fit = json.loads((out / "fit" / "lambda.json").read_text())
     table = pd.read_csv(out / "tables" / "stationary.csv")
-    assert len(table) == sum(len(c["bo"]) for c in CI["chains"])
+    assert len(table) == N_STATES
     assert fit["n_states"] >= 12
     # the chosen definition reproduces the paper's value within the tolerance justified in
     # docs/lambda.md, and the committed full run's value within the measured CI offset
@@ -60,61 +135,98 @@ def test_reduced_workflow_end_to_end(reduced_run):
     for name in ("fig2_shapes", "fig3_profiles", "fig4_tension", "lambda_sensitivity"):
         assert (out / "figures" / f"{name}.pdf").stat().st_size > 1000
         assert (out / "figures" / f"{name}.png").stat().st_size > 1000
-    # the run wrote nothing outside its own run directory
-    assert sorted(p.name for p in (where / "data").iterdir()) == [CI["run"]]
-    # a figure alone is rebuilt from the cache without re-running any simulation, and it is
-    # the same file
-    fig4 = out / "figures" / "fig4_tension.pdf"
+
+
+def test_a_figure_is_rebuilt_from_the_cache_alone(reduced_run, tmp_path):
+    where = _run_copy(reduced_run, tmp_path / "wf")
+    fig4 = where / RUN / "figures" / "fig4_tension.pdf"
     before = fig4.read_bytes()
     fig4.unlink()
     proc = snakemake(where, str(RUN / "figures" / "fig4_tension.pdf"), "--cores", "1",
-                     "--configfile", "config/ci.yaml")
+                     *CONFIG)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "steady_state" not in proc.stdout + proc.stderr
     assert fig4.read_bytes() == before
 
 
-@pytest.mark.slow
-def test_two_runs_write_the_same_science_bytes(reduced_run, tmp_path):
-    first, _ = reduced_run
-    second = workflow_copy(tmp_path)
-    proc = snakemake(second, "--cores", "2", "--configfile", "config/ci.yaml")
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    a, b = science_hashes(first / RUN), science_hashes(second / RUN)
-    # every state, the table, the fit JSON and its macros, four figures as PDF and PNG
-    assert len(a) == sum(len(c["bo"]) for c in CI["chains"]) + 3 + 8, sorted(a)
-    assert a == b, sorted(k for k in a if a[k] != b.get(k))
+def _damage(path, size=2000):
+    """Truncate ``path`` to ``size`` bytes with its time stamps kept (as a full disk or a
+    killed copy leaves a file)."""
+    st = path.stat()
+    os.truncate(path, size)
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
 
 
-@pytest.mark.slow
-def test_killed_workflow_recovers_with_the_documented_commands(reduced_run, tmp_path):
-    reference, seconds = reduced_run
-    seed = int(os.environ.get("TETHER_FAULT_SEED", time.time_ns() % 2 ** 31))
-    delay = random.Random(seed).uniform(5.0, 0.8 * seconds)
-    print(f"fault injection: seed {seed}, SIGKILL after {delay:.1f} s of {seconds:.0f} s")
-    where = workflow_copy(tmp_path)
-    proc = snakemake(where, "--cores", "2", "--configfile", "config/ci.yaml", wait=False)
+def _files(run_dir):
+    return {str(p.relative_to(run_dir)) for p in Path(run_dir).rglob("*") if p.is_file()}
+
+
+def test_damaged_cached_outputs_are_set_aside_and_computed_again(reduced_run, tmp_path):
+    import h5py
+
+    where = _run_copy(reduced_run, tmp_path / "wf")
     out = where / RUN
-    t0 = time.perf_counter()
-    while time.perf_counter() - t0 < delay and proc.poll() is None:
-        bad = incomplete_outputs(out)
-        assert not bad, f"half-written outputs while running: {bad}"
-        time.sleep(0.5)
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    time.sleep(0.5)        # the jobs of the killed group are gone with it
-    assert not incomplete_outputs(out)
-    finished = {p: p.stat().st_mtime_ns for p in sorted(out.glob("states/*/*.h5"))}
-    # the recovery documented in the README
-    unlock = snakemake(where, "--unlock", "--configfile", "config/ci.yaml")
-    assert unlock.returncode == 0, unlock.stderr[-2000:]
-    again = snakemake(where, "--cores", "2", "--configfile", "config/ci.yaml",
-                      "--rerun-incomplete")
-    assert again.returncode == 0, again.stderr[-4000:]
-    for p, mtime in finished.items():
-        assert p.stat().st_mtime_ns == mtime, f"{p} was recomputed"
-    assert not stale_temporaries(where / "data")
-    a, b = science_hashes(reference / RUN), science_hashes(out)
-    assert a == b, sorted(k for k in a if a[k] != b.get(k))
-    print(f"fault injection: {len(finished)} finished states kept")
+    # the same run with a short Fig. 1 run on one of its states
+    cfg = dict(CI, fig1=dict(enabled=True, delta=0.93, bo=59, t_end=0.004,
+                             snapshots=[0.0, 0.002, 0.004]))
+    (where / "with_fig1.yaml").write_text(yaml.safe_dump(cfg))
+    # what the default target holds less the write-up, which needs the benchmarks target:
+    # every state, the Fig. 1 run, the table, the fit and the figures
+    states = sorted(str(p.relative_to(where)) for p in out.glob("states/*/*.h5"))
+    assert len(states) == N_STATES
+    targets = states + [str(RUN / "evolve" / "fig1.h5"), str(RUN / "tables" / "stationary.csv"),
+                        str(RUN / "fit" / "lambda.json")] + [
+        str(RUN / "figures" / f"{n}.{e}") for n in ("fig2_shapes", "fig3_profiles",
+                                                    "fig4_tension", "lambda_sensitivity")
+        for e in ("pdf", "png")]
+    args = [*targets, "--cores", "2", "--configfile", "with_fig1.yaml"]
+    proc = snakemake(where, *args)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    science = [where / t for t in targets]
+    before, files_before = run_digests(out, science), _files(out)
+
+    truncated = out / "states" / "d0.3" / "bo1200.h5"
+    run_file = out / "evolve" / "fig1.h5"
+    other_format = out / "states" / "d0.5" / "bo700.h5"
+    _damage(truncated)
+    _damage(run_file)
+    with h5py.File(other_format, "r+") as f:
+        f.attrs["format"] = "tether-steady-0"
+    proc = snakemake(where, *args)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("cached output ")]
+    print("\n".join(lines))
+    assert len(lines) == 3, proc.stderr[-3000:]
+    for path, words, suffix in (
+            (truncated, "truncated file", ".damaged"), (run_file, "truncated file", ".damaged"),
+            (other_format, "another version of the format ('tether-steady-0'",
+             ".other-format")):
+        rel = str(path.relative_to(where))
+        line = next(ln for ln in lines if ln.startswith(f"cached output {rel} "))
+        assert words in line and f"moved to {path.name}{suffix}" in line, line
+        assert path.with_name(path.name + suffix).exists()
+    # the same science, every file still there (and the copies set aside beside them)
+    assert run_digests(out, science) == before
+    assert files_before <= _files(out), sorted(files_before - _files(out))
+    assert "Traceback" not in proc.stderr
+
+
+def test_a_failed_job_leaves_the_committed_outputs_in_place(reduced_run, tmp_path):
+    where = _run_copy(reduced_run, tmp_path / "wf")
+    figs = [where / RUN / "figures" / f"fig4_tension.{e}" for e in ("pdf", "png")]
+    before = [p.read_bytes() for p in figs]
+    script = where / "figures" / "fig4_tension.py"
+    good = script.read_text()
+    script.write_text("raise SystemExit('fig4_tension.py: failing on purpose')\n")
+    target = str(RUN / "figures" / "fig4_tension.pdf")
+    proc = snakemake(where, target, "--forcerun", "fig4_tension", "--cores", "1", *CONFIG)
+    assert proc.returncode != 0
+    assert [p.read_bytes() for p in figs] == before
+    # and the next run does not take the restored files as up to date
+    script.write_text(good)
+    dry = snakemake(where, target, "--dry-run", "--cores", "1", *CONFIG)
+    assert dry.returncode == 0, dry.stderr[-2000:]
+    assert "fig4_tension" in dry.stdout, dry.stdout[-2000:]
+    proc = snakemake(where, target, "--cores", "1", *CONFIG)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert [p.read_bytes() for p in figs] == before

@@ -153,3 +153,67 @@ def test_read_state_rejects_other_files(tmp_path):
     text.write_text("not an HDF5 file\n")
     with pytest.raises((OSError, ValueError)):
         io.read_state(text)
+
+
+def _copy_with(src, dst, edit):
+    import shutil
+
+    shutil.copyfile(src, dst)
+    with h5py.File(dst, "r+") as f:
+        edit(f)
+    return dst
+
+
+def test_state_problem_names_what_is_wrong(tmp_path, solved):
+    good = tmp_path / "state.h5"
+    _write(good, solved)
+    assert io.state_problem(good) is None
+    io.check_state_file(good)
+    assert io.read_state_attrs(good)["format"] == io.FORMAT
+    # what the writer always writes is in the file (the check would refuse it otherwise)
+    with h5py.File(good, "r") as f:
+        assert set(io.ALWAYS_ATTRS) <= set(f.attrs)
+        assert all(k in f for k in io.PROFILE_DATASETS + io.SOLVER_DATASETS)
+
+    truncated = tmp_path / "truncated.h5"
+    truncated.write_bytes(good.read_bytes()[:2000])
+    cases = {
+        truncated: "not a readable HDF5 file (Unable to synchronously open file "
+                   "(truncated file: eof = 2000",
+        tmp_path / "missing.h5": "no such file",
+        _copy_with(good, tmp_path / "v0.h5", lambda f: f.attrs.modify("format", "tether-steady-0")):
+            "written by another version of the format ('tether-steady-0'; this code "
+            "reads 'tether-steady-1')",
+        _copy_with(good, tmp_path / "evolve.h5", lambda f: f.attrs.modify("format", "tether-evolve-1")):
+            "not a tether steady file (format 'tether-evolve-1')",
+        _copy_with(good, tmp_path / "no_velocity.h5", lambda f: f.attrs.__delitem__("velocity")):
+            "incomplete: lacks velocity",
+        _copy_with(good, tmp_path / "no_x.h5", lambda f: f["solver"].__delitem__("X")):
+            "incomplete: lacks solver/X",
+        _copy_with(good, tmp_path / "nan.h5", lambda f: f["r"].__setitem__(0, np.nan)):
+            "damaged: the profile has non-finite values",
+    }
+    for path, why in cases.items():
+        got = io.state_problem(path)
+        assert got is not None and got.startswith(why), (path.name, got)
+        with pytest.raises(io.StateFileError, match="^" + str(path)):
+            io.read_state(path)
+        with pytest.raises(ValueError):             # what the seed reader catches
+            io.read_state_attrs(path)
+
+
+def test_table_script_refuses_a_damaged_state_in_one_line(tmp_path, solved, capsys):
+    from tether.analysis import tables
+
+    good, bad = tmp_path / "a.h5", tmp_path / "b.h5"
+    _write(good, solved)
+    bad.write_bytes(good.read_bytes()[:2000])
+    out = tmp_path / "table.csv"
+    assert tables.main([str(out), str(good), str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(bad) in err and "truncated file" in err
+    assert "run snakemake again" in err
+    assert not out.exists()
+    assert tables.main([str(out), str(good), str(tmp_path / "c.h5")]) == 2
+    assert "missing state file" in capsys.readouterr().err
+    assert tables.main([str(out), str(good)]) == 0 and out.exists()

@@ -7,7 +7,14 @@ strictly increasing, no state is listed twice, the states the figures need are i
 chains, and a configuration given on the command line names a run of its own (so that it
 cannot write into the run directory of config/config.yaml).  Every failure is a
 :class:`ConfigError` whose message names the key and the accepted values.
+
+Then, before Snakemake builds its DAG, the run directory must be writable
+(:func:`check_run_directory`) and the cached HDF5 outputs that rules read (stationary states,
+time-dependent runs and their checkpoints) must be whole: :func:`set_aside_unusable` moves a
+damaged file, or one of another format version, to ``<name>.damaged`` (``.other-format``)
+so that Snakemake computes it again, with what depends on it, and reports each in one line.
 """
+import os
 from pathlib import Path
 
 import jsonschema
@@ -111,3 +118,55 @@ def check_config(config, schema_path, overrides=None, check_case=scene_check_cas
     check_chains(config, check_case)
     check_figure_states(config)
     check_run_name(config, overrides, default_config)
+
+
+def check_run_directory(run_dir, key="config['run']"):
+    """Raise :class:`ConfigError` unless files can be created in ``run_dir`` (it, or the
+    nearest directory above it that exists, is a writable directory).  Creates nothing:
+    the probe file is removed at once."""
+    run_dir = Path(run_dir)
+    what = (f"{key}: the run directory {run_dir} must be a writable directory (choose "
+            "another run name or make it writable)")
+    if run_dir.exists() and not run_dir.is_dir():
+        raise ConfigError(f"{what}; {run_dir} is not a directory")
+    parent = run_dir
+    while not parent.exists() and not parent.is_symlink() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ConfigError(f"{what}; {parent} is not a directory")
+    probe = parent / f".tether-probe-{os.getpid()}"
+    try:
+        fd = os.open(probe, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600)
+    except OSError as exc:
+        raise ConfigError(f"{what}; cannot create a file in {parent} ({exc.strerror})")
+    os.close(fd)
+    os.unlink(probe)
+
+
+#: suffix of a cached output set aside, by the start of its problem's description
+SET_ASIDE = (("written by another version", ".other-format"),)
+
+
+def set_aside_unusable(paths, problem):
+    """Move every existing file of ``paths`` that ``problem(path)`` finds unusable (a
+    reason, else ``None``; e.g. :func:`tether.steady.files.state_problem`) out of the way,
+    to ``<name>.damaged`` (or ``.other-format``), so that the workflow computes it again;
+    returns one line per file set aside, naming the file, what is wrong and what happens."""
+    lines = []
+    for path in paths:
+        path = Path(path)
+        if not path.is_file():
+            continue
+        why = problem(path)
+        if not why:
+            continue
+        suffix = next((s for start, s in SET_ASIDE if why.startswith(start)), ".damaged")
+        aside = path.with_name(path.name + suffix)
+        try:
+            os.replace(path, aside)
+        except FileNotFoundError:       # set aside by another process meanwhile
+            continue
+        lines.append(f"cached output {path} is unusable ({why}): moved to {aside.name}; "
+                     "this run computes it again, and what depends on it (delete the "
+                     f"{suffix[1:]} copy when you no longer need it)")
+    return lines

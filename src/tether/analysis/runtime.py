@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..steady.files import read_attrs
-from .tables import write_csv
+from ..steady.files import StateFileError, read_state_attrs
+from .tables import damaged_state_message, write_csv
 
 
 def main(argv=None):
@@ -22,7 +22,11 @@ def main(argv=None):
     rows = []
     for p in states:
         p = Path(p)
-        a = read_attrs(p)
+        try:
+            a = read_state_attrs(p)
+        except StateFileError as exc:
+            print(damaged_state_message(exc), file=sys.stderr)
+            return 2
         rec = dict(delta=a["delta"], bo=a["bo"], n_nodes=a["n_nodes"],
                    continuation_steps=a.get("continuation_steps"),
                    solver_seconds=a.get("continuation_seconds"),

@@ -76,7 +76,7 @@ def read_seed(path, order):
         seed = read_state(path)
     except (OSError, KeyError, ValueError) as exc:
         # (read_state's ValueError names the file; OSError and KeyError do not)
-        raise InputError(f"{what}; {exc}" if type(exc) is ValueError
+        raise InputError(f"{what}; {exc}" if isinstance(exc, ValueError)
                          else f"{what}; {path}: {exc!r}")
     why = scene.delta_problem(seed.delta) or scene.bo_problem(seed.bond)
     if why:

@@ -14,11 +14,33 @@ import numpy as np
 
 from .. import scene
 from ..atomic import atomic_output
+from ..hdf5 import content_digest, file_problem
 from ..version import code_version
 from .record import HISTORY, RunRecord, measurements
 from .settings import EvolveSettings, EvolveState
 
 FORMAT = "tether-evolve-1"
+#: what :func:`write_record` always writes, final file or checkpoint
+ALWAYS_ATTRS = ("format", "delta", "bo", "initial", "t_end", "complete", "checkpoint",
+                "settings", "version", "wall_seconds", "final_time", "steps", "n_grid")
+ALWAYS_NODES = ("history/time", "snapshots", "state/r", "state/z")
+#: what records how and when a run was made rather than what it computed
+PROVENANCE_ATTRS = ("wall_seconds", "version")
+PROVENANCE_DATASETS = ("history/wall",)
+
+
+def record_problem(path):
+    """Why ``path`` is not a complete ``tether evolve`` file (final or checkpoint) of this
+    format, in a few words (``None`` if it is one): not a readable HDF5 file (truncated,
+    damaged, missing), another format or another version of it, or lacking what
+    :func:`write_record` always writes (:func:`tether.hdf5.file_problem`)."""
+    return file_problem(path, FORMAT, "tether evolve", ALWAYS_ATTRS, ALWAYS_NODES)
+
+
+def science_digest(path):
+    """SHA-256 of a run file's content less its provenance (:func:`tether.hdf5.content_digest`):
+    the same for two runs of one case, and for a resumed run and the uninterrupted one."""
+    return content_digest(path, PROVENANCE_ATTRS, PROVENANCE_DATASETS)
 
 
 def write_record(path, record, ev=None, final=True, extra=None):

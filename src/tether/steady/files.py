@@ -18,11 +18,13 @@ Layout of a ``tether steady`` file:
 * group ``path`` (optional): the continuation path that led here (delta, bo, seconds).
 
 Files are written to ``<name>.tmp-<pid>`` and renamed: a reader never sees half a file.
+A file damaged afterwards (a full disk, a killed copy) or written by another version of the
+format is refused by :func:`state_problem`, which the readers here call first: the error
+names the file and says what is wrong with it.
 What records how and when a state was computed rather than what it is (``PROVENANCE_ATTRS``,
 ``PROVENANCE_DATASETS``: timings and the code version) changes from run to run; everything
 else is the same bytes on every run of the same case (``science_digest``).
 """
-import hashlib
 import json
 from dataclasses import asdict
 
@@ -30,11 +32,23 @@ import h5py
 import numpy as np
 
 from ..atomic import atomic_output
+from ..hdf5 import content_digest, file_problem
 from ..version import code_version
 from . import shape_equation as se
 from .state import SteadyState
 
 FORMAT = "tether-steady-1"
+#: root attributes :func:`write_state` always writes (readers may rely on every one)
+ALWAYS_ATTRS = ("format", "delta", "bo", "velocity", "tether_radius", "tether_length",
+                "mother_radius", "daughter_radius", "junction_tension", "daughter_tension",
+                "aspect_ratio", "area_rel_error", "volume_rel_error", "residual", "n_nodes",
+                "wall_seconds", "version", "drag", "pressure", "meridian_length",
+                "force_balance_error", "force_balance_velocity", "outer_iterations",
+                "remeshes", "bie_seconds", "newton_seconds", "traction_residual", "n_panels",
+                "noise_floor")
+#: datasets it always writes: the profile (one value per point) and the solver state
+PROFILE_DATASETS = ("s", "r", "z", "tension")
+SOLVER_DATASETS = ("solver/breaks", "solver/X", "solver/t_n", "solver/t_tau")
 PROVENANCE_ATTRS = ("wall_seconds", "bie_seconds", "newton_seconds", "continuation_seconds",
                     "version")
 PROVENANCE_DATASETS = ("path/seconds",)
@@ -112,16 +126,48 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
                 pg.create_dataset(col, data=np.array([row[col] for row in path_record]))
 
 
+class StateFileError(ValueError):
+    """A file that is not a complete ``tether steady`` state of this format; the message
+    names the file."""
+
+
+def _profile_problem(f):
+    sizes = {len(f[k]) for k in PROFILE_DATASETS}
+    if len(sizes) != 1 or 0 in sizes:
+        return "damaged: the profile datasets s, r, z, tension differ in length"
+    if not all(np.isfinite(f[k][()]).all() for k in PROFILE_DATASETS):
+        return "damaged: the profile has non-finite values"
+    return None
+
+
+def state_problem(path):
+    """Why ``path`` is not a complete ``tether steady`` file of this format, in a few words
+    (``None`` if it is one): not a readable HDF5 file (truncated, damaged, missing), another
+    format or another version of it, lacking an attribute or a dataset that
+    :func:`write_state` always writes, or a profile that is not finite
+    (:func:`tether.hdf5.file_problem`)."""
+    return file_problem(path, FORMAT, "tether steady", ALWAYS_ATTRS,
+                        PROFILE_DATASETS + SOLVER_DATASETS + ("solver@n",), _profile_problem)
+
+
+def check_state_file(path):
+    """Raise :class:`StateFileError` naming ``path`` unless it is a complete state file."""
+    why = state_problem(path)
+    if why:
+        raise StateFileError(f"{path}: {why}")
+
+
+def read_state_attrs(path):
+    """The root attributes of a ``tether steady`` file, after :func:`check_state_file`."""
+    check_state_file(path)
+    return read_attrs(path)
+
+
 def read_state(path):
-    """The :class:`~tether.steady.state.SteadyState` stored in a ``tether steady`` file."""
-    try:
-        f = h5py.File(path, "r")
-    except OSError as exc:
-        raise ValueError(f"{path} is not a tether steady file (not HDF5: {exc})") from exc
-    with f:
-        if f.attrs.get("format") != FORMAT:
-            raise ValueError(f"{path} is not a tether steady file (format "
-                             f"{f.attrs.get('format')!r})")
+    """The :class:`~tether.steady.state.SteadyState` stored in a ``tether steady`` file
+    (:class:`StateFileError`, a ValueError naming the file, if it is not a complete one)."""
+    check_state_file(path)
+    with h5py.File(path, "r") as f:
         g = f["solver"]
         state = SteadyState(delta=float(f.attrs["delta"]), bond=float(f.attrs["bo"]),
                             breaks=g["breaks"][()], n=int(g.attrs["n"]), X=g["X"][()],
@@ -137,24 +183,12 @@ def read_state(path):
 
 
 def read_attrs(path):
+    """The root attributes of any HDF5 file, unchecked (:func:`read_state_attrs` checks)."""
     with h5py.File(path, "r") as f:
         return {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
 
 
 def science_digest(path):
-    """SHA-256 of a state file's content less its provenance: every dataset's name, dtype,
-    shape and bytes and every attribute's name and value, in sorted order."""
-    h = hashlib.sha256()
-    with h5py.File(path, "r") as f:
-        items = []
-        f.visititems(lambda name, obj: items.append((name, obj)))
-        for name, obj in sorted([("", f)] + items, key=lambda item: item[0]):
-            for key in sorted(obj.attrs):
-                if name == "" and key in PROVENANCE_ATTRS:
-                    continue
-                h.update(f"{name}@{key}={obj.attrs[key]!r}".encode())
-            if isinstance(obj, h5py.Dataset) and name not in PROVENANCE_DATASETS:
-                data = obj[()]
-                h.update(f"{name}:{data.dtype}:{data.shape}".encode())
-                h.update(np.ascontiguousarray(data).tobytes())
-    return h.hexdigest()
+    """SHA-256 of a state file's content less its provenance (``PROVENANCE_ATTRS``,
+    ``PROVENANCE_DATASETS``; :func:`tether.hdf5.content_digest`)."""
+    return content_digest(path, PROVENANCE_ATTRS, PROVENANCE_DATASETS)

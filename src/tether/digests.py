@@ -1,0 +1,62 @@
+"""The digests of a run's science outputs: what two runs of one configuration write the
+same, byte for byte.
+
+Usage: python -m tether.digests OUT.json RUN_DIR FILE [FILE ...]
+
+One entry per file, keyed by its path relative to RUN_DIR: a ``tether steady`` state or a
+``tether evolve`` run by its content less its provenance (timings, code version:
+:func:`tether.steady.files.science_digest`, :func:`tether.evolve.files.science_digest`),
+any other file by the SHA-256 of its bytes.  The JSON is sorted and written atomically, so
+the same outputs give the same file; the workflow's rule ``science_digests`` writes
+``data/<run>/digests.json``, and the committed one of a run is the reference a new run is
+compared with (``git diff``, tests/test_pipeline.py).
+"""
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import h5py
+
+from .atomic import atomic_output
+from .evolve import files as evolve_files
+from .steady import files as steady_files
+
+DIGESTS = {steady_files.FORMAT: steady_files.science_digest,
+           evolve_files.FORMAT: evolve_files.science_digest}
+
+
+def digest(path):
+    """The science digest of one output file (see the module's docstring)."""
+    path = Path(path)
+    if path.suffix == ".h5":
+        with h5py.File(path, "r") as f:
+            fmt = f.attrs.get("format")
+        if fmt in DIGESTS:
+            return DIGESTS[fmt](path)
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def run_digests(run_dir, paths):
+    """{path relative to ``run_dir``: digest} of the files ``paths``."""
+    run_dir = Path(run_dir)
+    return {str(Path(p).relative_to(run_dir)): digest(p) for p in paths}
+
+
+def write_digests(out, run_dir, paths):
+    text = json.dumps(run_digests(run_dir, paths), indent=1, sort_keys=True) + "\n"
+    with atomic_output(out) as tmp:
+        Path(tmp).write_text(text)
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) < 3:
+        print(__doc__, file=sys.stderr)
+        return 2
+    write_digests(argv[0], argv[1], argv[2:])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
