@@ -42,3 +42,41 @@ def test_lambda_in_ci_quotes_the_committed_reduced_run():
     assert (f"lambda = {ci['lambda']:.4f} [{ci['ci_low']:.3f}, {ci['ci_high']:.3f}] "
             f"({ci['n_states']} states") in section
     assert f"{abs(ci['lambda'] - full['lambda']):.4f} from the full run" in section
+
+
+def test_committed_digests_match_the_committed_outputs():
+    # data/<run>/digests.json is written by the run that wrote the committed files: the ones
+    # committed beside it (all but the states and runs, which are not) have its digests
+    import hashlib
+
+    for run in ("full", "ci"):
+        digests = json.loads((ROOT / "data" / run / "digests.json").read_text())
+        committed = [k for k in digests if (ROOT / "data" / run / k).is_file()]
+        assert committed, run
+        for k in committed:
+            data = (ROOT / "data" / run / k).read_bytes()
+            assert hashlib.sha256(data).hexdigest() == digests[k], f"data/{run}/{k}"
+        # every committed science output of the default target is listed
+        for k in ("tables/stationary.csv", "fit/lambda.json"):
+            assert k in committed, (run, k)
+
+
+def test_benchmarks_quote_the_test_suite_record():
+    # benchmarks/records/test_suite.txt is written by benchmarks/test_suite.py; BENCHMARKS.md
+    # section "The test suite" quotes it
+    record = (ROOT / "benchmarks" / "records" / "test_suite.txt").read_text().splitlines()
+    values = dict(line.split(" ", 1) for line in record if line and not line[0].isdigit()
+                  and not line.startswith("#"))
+    slowest = [line.split(" ", 2) for line in record if line and line[0].isdigit()]
+    text = (ROOT / "BENCHMARKS.md").read_text()
+    section = text[text.index("## 8. The test suite"):]
+    commit = record[0].split()[3]
+    assert f"fresh clone of {commit}" in section
+    for key in ("pip_install_seconds", "pytest_seconds", "pytest_cpu_seconds"):
+        assert f"| {key.replace('_', ' ')} | {values[key]} |" in section, key
+    assert f"load average {values['load_average_before'].split()[0]} before" in section
+    assert values["pytest_closing_line"] in section
+    assert " failed" not in values["pytest_closing_line"]
+    assert len(slowest) == 10
+    for seconds, phase, test in slowest:
+        assert f"| {seconds} | {phase} | `{test}` |" in section, test
