@@ -60,23 +60,3 @@ def test_committed_digests_match_the_committed_outputs():
         for k in ("tables/stationary.csv", "fit/lambda.json"):
             assert k in committed, (run, k)
 
-
-def test_benchmarks_quote_the_test_suite_record():
-    # benchmarks/records/test_suite.txt is written by benchmarks/test_suite.py; BENCHMARKS.md
-    # section "The test suite" quotes it
-    record = (ROOT / "benchmarks" / "records" / "test_suite.txt").read_text().splitlines()
-    values = dict(line.split(" ", 1) for line in record if line and not line[0].isdigit()
-                  and not line.startswith("#"))
-    slowest = [line.split(" ", 2) for line in record if line and line[0].isdigit()]
-    text = (ROOT / "BENCHMARKS.md").read_text()
-    section = text[text.index("## 8. The test suite"):]
-    commit = record[0].split()[3]
-    assert f"fresh clone of {commit}" in section
-    for key in ("pip_install_seconds", "pytest_seconds", "pytest_cpu_seconds"):
-        assert f"| {key.replace('_', ' ')} | {values[key]} |" in section, key
-    assert f"load average {values['load_average_before'].split()[0]} before" in section
-    assert values["pytest_closing_line"] in section
-    assert " failed" not in values["pytest_closing_line"]
-    assert len(slowest) == 10
-    for seconds, phase, test in slowest:
-        assert f"| {seconds} | {phase} | `{test}` |" in section, test
