@@ -1,14 +1,16 @@
 """Time the README's test command from a fresh clone of this checkout's HEAD.
 
     python benchmarks/test_suite.py [--workdir DIR] [--out benchmarks/records/test_suite.txt]
+                                    [--benchmarks BENCHMARKS.md]
 
 Clones HEAD into a new directory (default: under /tmp), makes a virtual environment there,
 and runs the README's command in two timed parts: ``pip install -r envs/requirements.txt
 -e .`` and ``python -m pytest --durations=10``.  Writes the record (default
 benchmarks/records/test_suite.txt): the commit, the cores, the load average before and
 after the tests, the wall and CPU seconds (user + system of every process the step started) of each
-step, pytest's closing line and its ten slowest tests.  BENCHMARKS.md, "The test suite",
-quotes it (tests/test_docs.py checks the quote).  Exits with pytest's status.
+step, pytest's closing line and its ten slowest tests.  With --benchmarks, it also rewrites
+that file's section "8. The test suite" from the record (:func:`section`; tests/test_docs.py
+checks that the section is the record's).  Exits with pytest's status.
 """
 import argparse
 import os
@@ -54,10 +56,69 @@ def closing_line(pytest_output):
     return lines[-1] if lines else "(no closing line)"
 
 
+SECTION_TITLE = "## 8. The test suite (the README's test command)"
+
+
+def parse(record):
+    """(values by key, [(seconds, phase, test)]) of a record's text."""
+    values, slow = {}, []
+    for line in record.splitlines():
+        if not line or line.startswith("#"):
+            if line.startswith("# fresh clone of "):
+                values["commit"] = line.split()[4]
+            continue
+        if line[0].isdigit():
+            seconds, phase, test = line.split(" ", 2)
+            slow.append((seconds, phase, test))
+        else:
+            key, value = line.split(" ", 1)
+            values[key] = value
+    return values, slow
+
+
+def section(record):
+    """BENCHMARKS.md's section on the test suite, from the record's text."""
+    v, slow = parse(record)
+    lines = [
+        SECTION_TITLE, "",
+        "`python benchmarks/test_suite.py --benchmarks BENCHMARKS.md` clones this "
+        "repository's HEAD, installs it in a new virtual environment, runs `python -m pytest "
+        "--durations=10` (on every core, pytest-xdist) and writes "
+        "`benchmarks/records/test_suite.txt`; this section is written from that record.  "
+        "With the load average above the number of cores, other jobs shared the machine and "
+        "the wall time measures them too: compare the CPU time.", "",
+        f"Fresh clone of `{v['commit']}`, load average {v['load_average_before'].split()[0]} "
+        f"before the tests and {v['load_average_after'].split()[0]} after:", "",
+        "| step | wall [s] | CPU [s], user + system |", "|---|---|---|",
+        f"| `pip install -r envs/requirements.txt -e .` | {v['pip_install_seconds']} | "
+        f"{v['pip_install_cpu_seconds']} |",
+        f"| `python -m pytest` | {v['pytest_seconds']} | {v['pytest_cpu_seconds']} |", "",
+        f"pytest's closing line: `{v['pytest_closing_line']}`.  The ten slowest tests "
+        "(wall seconds; `setup` of a test is the session's reduced workflow run, which the "
+        "first test of `tests/test_pipeline.py` sets up):", "",
+        "| seconds | phase | test |", "|---|---|---|"]
+    lines += [f"| {s} | {phase} | `{test}` |" for s, phase, test in slow]
+    return "\n".join(lines) + "\n"
+
+
+def write_section(benchmarks, record):
+    """Replace (or append) the section in ``benchmarks``."""
+    text = Path(benchmarks).read_text()
+    new = section(record)
+    if SECTION_TITLE in text:
+        start = text.index(SECTION_TITLE)
+        nxt = text.find("\n## ", start + len(SECTION_TITLE))
+        text = text[:start] + new + (text[nxt:] if nxt >= 0 else "")
+    else:
+        text = text.rstrip("\n") + "\n\n" + new
+    Path(benchmarks).write_text(text)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workdir", help="where the clone goes (default: a new /tmp folder)")
     ap.add_argument("--out", default=str(HERE / "benchmarks" / "records" / "test_suite.txt"))
+    ap.add_argument("--benchmarks", help="rewrite this file's section on the test suite")
     args = ap.parse_args(argv)
     work = Path(args.workdir or tempfile.mkdtemp(prefix="tether-suite-"))
     repo = work / "repo"
@@ -88,8 +149,11 @@ def main(argv=None):
              f"pytest_closing_line {closing_line(output)}",
              "# the ten slowest tests (pytest --durations=10): seconds, phase, test"]
     lines += [f"{s:.1f} {phase} {test}" for s, phase, test in slowest(output)]
-    Path(args.out).write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    record = "\n".join(lines) + "\n"
+    Path(args.out).write_text(record)
+    if args.benchmarks:
+        write_section(args.benchmarks, record)
+    print(record, end="")
     return status
 
 

@@ -60,3 +60,4 @@ def test_committed_digests_match_the_committed_outputs():
         for k in ("tables/stationary.csv", "fit/lambda.json"):
             assert k in committed, (run, k)
 
+

@@ -17,6 +17,7 @@ data/ci/digests.json, data/ci/tables/stationary.csv and data/ci/fit/lambda.json.
 import json
 import os
 import random
+import re
 import shutil
 import signal
 import time
@@ -38,9 +39,26 @@ N_STATES = sum(len(c["bo"]) for c in CI["chains"])
 CONFIG = ("--configfile", "config/ci.yaml")
 
 
+def _finished_states(log_text):
+    """The states whose jobs Snakemake reported finished ("Finished jobid: N"), which it does
+    after recording them as complete: a state written just before a kill, whose job it had
+    not yet registered, is computed again by --rerun-incomplete (with the same bytes)."""
+    outputs, done = {}, set()
+    for block in re.split(r"\n(?=\S)", log_text):
+        if re.match(r"(local)?rule steady_state:", block):
+            out = re.search(r"^\s+output: (\S+)", block, re.M)
+            job = re.search(r"^\s+jobid: (\d+)", block, re.M)
+            if out and job:
+                outputs[job.group(1)] = out.group(1)
+    for job in re.findall(r"^Finished jobid: (\d+) \(Rule: steady_state\)", log_text, re.M):
+        if job in outputs:
+            done.add(outputs[job])
+    return done
+
+
 def _kill_point(seed):
-    """Kill once this many states are written (at least one finished, at least two jobs
-    left), and this many seconds later."""
+    """Kill once Snakemake has reported this many states finished (at least one, and at
+    least two jobs left), this many seconds later."""
     rng = random.Random(seed)
     return rng.randint(1, N_STATES - 2), rng.uniform(0.0, 3.0)
 
@@ -48,19 +66,20 @@ def _kill_point(seed):
 @pytest.fixture(scope="session")
 def reduced_run(tmp_path_factory):
     """The reduced run, killed at a random point and recovered:
-    (directory, {finished state: mtime at the kill}, seed)."""
+    (directory, {state reported finished at the kill: its mtime then}, seed)."""
     seed = int(os.environ.get("TETHER_FAULT_SEED", time.time_ns() % 2 ** 31))
     n_before, delay = _kill_point(seed)
     print(f"fault injection: seed {seed}, SIGKILL {delay:.1f} s after {n_before} of "
-          f"{N_STATES} states")
+          f"{N_STATES} states are reported finished")
     where = workflow_copy(tmp_path_factory.mktemp("reduced"))
     out = where / RUN
     proc = snakemake(where, "--cores", "2", *CONFIG, wait=False)
+    log = where / "snakemake.out"
     deadline = None
     while proc.poll() is None:
         bad = incomplete_outputs(out)
         assert not bad, f"half-written outputs while running: {bad}"
-        if deadline is None and len(list(out.glob("states/*/*.h5"))) >= n_before:
+        if deadline is None and len(_finished_states(log.read_text())) >= n_before:
             deadline = time.perf_counter() + delay
         if deadline is not None and time.perf_counter() >= deadline:
             os.killpg(proc.pid, signal.SIGKILL)
@@ -70,9 +89,10 @@ def reduced_run(tmp_path_factory):
     time.sleep(0.5)        # the jobs of the killed group are gone with it
     assert proc.returncode == -signal.SIGKILL, (
         f"the run ended (status {proc.returncode}) before the kill point: "
-        + (where / "snakemake.out").read_text()[-3000:])
+        + log.read_text()[-3000:])
     assert not incomplete_outputs(out)
-    finished = {p: p.stat().st_mtime_ns for p in sorted(out.glob("states/*/*.h5"))}
+    reported = _finished_states(log.read_text())
+    finished = {where / p: (where / p).stat().st_mtime_ns for p in sorted(reported)}
     # the recovery documented in the README
     unlock = snakemake(where, "--unlock", *CONFIG)
     assert unlock.returncode == 0, unlock.stderr[-2000:]
@@ -90,7 +110,7 @@ def _run_copy(reduced_run, dest):
 
 def test_killed_run_recovers_and_keeps_the_finished_states(reduced_run):
     where, finished, seed = reduced_run
-    assert finished, f"seed {seed}: no state was finished at the kill"
+    assert finished, f"seed {seed}: no state was reported finished at the kill"
     for p, mtime in finished.items():
         assert p.stat().st_mtime_ns == mtime, f"{p} was recomputed (seed {seed})"
     assert not stale_temporaries(where / "data")

@@ -1,4 +1,5 @@
-"""HDF5 files of stationary states (tether.steady.files): exact round trip, layout, atomic writes."""
+"""HDF5 files of stationary states (tether.steady.files): exact round trip, layout, atomic
+writes, and the check that refuses damaged files and other formats."""
 import json
 
 import h5py
@@ -177,20 +178,23 @@ def test_state_problem_names_what_is_wrong(tmp_path, solved):
 
     truncated = tmp_path / "truncated.h5"
     truncated.write_bytes(good.read_bytes()[:2000])
+    def variant(name, edit):
+        return _copy_with(good, tmp_path / name, edit)
+
     cases = {
         truncated: "not a readable HDF5 file (Unable to synchronously open file "
                    "(truncated file: eof = 2000",
         tmp_path / "missing.h5": "no such file",
-        _copy_with(good, tmp_path / "v0.h5", lambda f: f.attrs.modify("format", "tether-steady-0")):
+        variant("v0.h5", lambda f: f.attrs.modify("format", "tether-steady-0")):
             "written by another version of the format ('tether-steady-0'; this code "
             "reads 'tether-steady-1')",
-        _copy_with(good, tmp_path / "evolve.h5", lambda f: f.attrs.modify("format", "tether-evolve-1")):
+        variant("evolve.h5", lambda f: f.attrs.modify("format", "tether-evolve-1")):
             "not a tether steady file (format 'tether-evolve-1')",
-        _copy_with(good, tmp_path / "no_velocity.h5", lambda f: f.attrs.__delitem__("velocity")):
+        variant("no_velocity.h5", lambda f: f.attrs.__delitem__("velocity")):
             "incomplete: lacks velocity",
-        _copy_with(good, tmp_path / "no_x.h5", lambda f: f["solver"].__delitem__("X")):
+        variant("no_x.h5", lambda f: f["solver"].__delitem__("X")):
             "incomplete: lacks solver/X",
-        _copy_with(good, tmp_path / "nan.h5", lambda f: f["r"].__setitem__(0, np.nan)):
+        variant("nan.h5", lambda f: f["r"].__setitem__(0, np.nan)):
             "damaged: the profile has non-finite values",
     }
     for path, why in cases.items():
