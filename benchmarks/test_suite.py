@@ -19,6 +19,7 @@ import resource
 import subprocess
 import sys
 import tempfile
+import textwrap
 import time
 from pathlib import Path
 
@@ -79,23 +80,27 @@ def parse(record):
 def section(record):
     """BENCHMARKS.md's section on the test suite, from the record's text."""
     v, slow = parse(record)
+
+    def prose(text):
+        return textwrap.fill(text, width=92, break_on_hyphens=False)
+
     lines = [
-        SECTION_TITLE, "",
+        SECTION_TITLE, "", prose(
         "`python benchmarks/test_suite.py --benchmarks BENCHMARKS.md` clones this "
         "repository's HEAD, installs it in a new virtual environment, runs `python -m pytest "
         "--durations=10` (on every core, pytest-xdist) and writes "
         "`benchmarks/records/test_suite.txt`; this section is written from that record.  "
         "With the load average above the number of cores, other jobs shared the machine and "
-        "the wall time measures them too: compare the CPU time.", "",
+        "the wall time measures them too: compare the CPU time."), "", prose(
         f"Fresh clone of `{v['commit']}`, load average {v['load_average_before'].split()[0]} "
-        f"before the tests and {v['load_average_after'].split()[0]} after:", "",
+        f"before the tests and {v['load_average_after'].split()[0]} after:"), "",
         "| step | wall [s] | CPU [s], user + system |", "|---|---|---|",
         f"| `pip install -r envs/requirements.txt -e .` | {v['pip_install_seconds']} | "
         f"{v['pip_install_cpu_seconds']} |",
         f"| `python -m pytest` | {v['pytest_seconds']} | {v['pytest_cpu_seconds']} |", "",
-        f"pytest's closing line: `{v['pytest_closing_line']}`.  The ten slowest tests "
-        "(wall seconds; `setup` of a test is the session's reduced workflow run, which the "
-        "first test of `tests/test_pipeline.py` sets up):", "",
+        prose(f"pytest's closing line: `{v['pytest_closing_line']}`.  The ten slowest tests "
+              "(wall seconds; `setup` is a fixture's, the first one the reduced workflow run "
+              "killed and recovered that the tests of `tests/test_pipeline.py` share):"), "",
         "| seconds | phase | test |", "|---|---|---|"]
     lines += [f"| {s} | {phase} | `{test}` |" for s, phase, test in slow]
     return "\n".join(lines) + "\n"

@@ -61,3 +61,20 @@ def test_committed_digests_match_the_committed_outputs():
             assert k in committed, (run, k)
 
 
+
+
+def test_benchmarks_quote_the_test_suite_record():
+    # benchmarks/records/test_suite.txt is written by benchmarks/test_suite.py, and so is
+    # BENCHMARKS.md's section on the test suite, from it
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("test_suite_script",
+                                                  ROOT / "benchmarks" / "test_suite.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    record = (ROOT / "benchmarks" / "records" / "test_suite.txt").read_text()
+    assert script.section(record) in (ROOT / "BENCHMARKS.md").read_text()
+    values, slowest = script.parse(record)
+    assert " passed" in values["pytest_closing_line"]
+    assert " failed" not in values["pytest_closing_line"]
+    assert len(slowest) == 10
