@@ -78,3 +78,6 @@ def test_benchmarks_quote_the_test_suite_record():
     assert " passed" in values["pytest_closing_line"]
     assert " failed" not in values["pytest_closing_line"]
     assert len(slowest) == 10
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert f"{values['pytest_cpu_seconds']} CPU-seconds from a fresh clone" in readme
+    assert f"its wall time there, {values['pytest_seconds']} s," in readme
