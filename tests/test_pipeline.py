@@ -1,14 +1,15 @@
 """End to end: the reduced Snakemake DAG (config/ci.yaml, run directory data/ci/).
 
 One run (a fixture with scope="session") from an empty copy of the workflow, killed with
-SIGKILL at a random point and recovered with the README's commands.  The tests check that
-the kill left no half-written output and that the recovery kept every finished state; that
-the run wrote the committed reference bytes (data/ci/digests.json: every state less its
-timings, the table, the fit, the figures; data/ci/tables/stationary.csv and
-data/ci/fit/lambda.json themselves); its lambda against the paper and the committed full
-run; that a figure is rebuilt from the cache alone; and, on copies of the run, that a
-damaged state and a damaged Fig. 1 run file are set aside and computed again, and that a
-failed job leaves the committed outputs in place.  Slow: about two minutes on two cores.
+SIGKILL at a random point and recovered with the README's commands. The tests check that
+the kill left no half-written output and that the recovery kept every state Snakemake had
+reported finished; that the run wrote the committed reference bytes (data/ci/digests.json:
+every state less its timings, the table, the fit, the figures;
+data/ci/tables/stationary.csv and data/ci/fit/lambda.json themselves); its lambda against
+the paper and the committed full run; that a figure is rebuilt from the cache alone; and,
+on copies of the run, that a damaged state and a damaged Fig. 1 run file are set aside and
+computed again, and that a failed job leaves the committed outputs in place. Slow: about
+190 CPU-seconds in all.
 
 After a change of the numerics or of the figures, the reference is that of a new run:
 ``snakemake --cores 2 --configfile config/ci.yaml`` in a clean checkout, then commit

@@ -1,6 +1,5 @@
-"""Helpers of the workflow tests: a private copy of the workflow, Snakemake runs in it,
-digests of a run's science outputs, and checks that no output is half-written."""
-import hashlib
+"""Helpers of the workflow tests: a private copy of the workflow, Snakemake runs in it, and
+checks that no output is half-written (a run's digests: tether.digests)."""
 import json
 import os
 import shutil
@@ -11,13 +10,8 @@ from pathlib import Path
 import h5py
 import pandas as pd
 
-from tether.steady.files import science_digest
-
 ROOT = Path(__file__).resolve().parents[1]
 WORKFLOW = ("Snakefile", "rules", "config", "figures", "benchmarks", "paper", "envs")
-# science outputs of a run directory, by glob; timing records (runtime/) and logs are not
-SCIENCE = ("tables/*.csv", "fit/*.json", "paper/*.tex", "paper/*.md", "figures/*.pdf",
-           "figures/*.png")
 
 
 def workflow_copy(dest):
@@ -45,19 +39,6 @@ def snakemake(cwd, *args, wait=True, timeout=1800):
                                 start_new_session=True)
     return subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True,
                           timeout=timeout)
-
-
-def science_hashes(run_dir):
-    """{path relative to the run directory: SHA-256} of the science outputs; state files
-    by their content less provenance (tether.io.science_digest)."""
-    run_dir = Path(run_dir)
-    out = {}
-    for pattern in SCIENCE:
-        for p in run_dir.glob(pattern):
-            out[str(p.relative_to(run_dir))] = hashlib.sha256(p.read_bytes()).hexdigest()
-    for p in run_dir.glob("states/*/*.h5"):
-        out[str(p.relative_to(run_dir))] = science_digest(p)
-    return out
 
 
 def _complete(p):
