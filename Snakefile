@@ -35,7 +35,7 @@ include: "rules/paper.smk"
 include: "rules/infer.smk"
 include: "rules/digests.smk"
 include: "rules/studies.smk"
-include: "rules/studies_stability.smk"
+include: "rules/stability.smk"
 include: "rules/benchmarks.smk"
 
 
@@ -47,6 +47,7 @@ localrules:
     runtime_table,
     fit_lambda,
     fig1_dynamics,
+    fig1_rest_status,
     fig2_shapes,
     fig3_profiles,
     fig4_tension,
@@ -63,7 +64,7 @@ localrules:
 rule all:
     input:
         STATES,
-        [f"{OUT}/evolve/fig1.h5"] if FIG1["enabled"] else [],
+        [f"{OUT}/evolve/fig1.h5", f"{OUT}/evolve/fig1_rest.h5"] if FIG1["enabled"] else [],
         expand(f"{OUT}/figures/{{name}}.pdf", name=FIGURES),
         f"{OUT}/fit/lambda.json",
         f"{OUT}/tables/stationary.csv",

@@ -54,10 +54,25 @@ fig1:                  # dynamics from a prolate shape (tether evolve)
   # benchmarks target: the run continued from its final state for this long, to measure the
   # slow drift toward the stationary state (studies/fig1_diagnosis.py, docs/dynamics.md)
   continued_t_end: 1.0
-  # rule evolve_fig1_rest (not in the default): the run continued toward rest, resumable,
-  # at most this many seconds per invocation; the final tether needs N ~ 1760
-  rest_wall: 3000
-  rest_max_grid: 2048
+  # rule evolve_fig1_rest: the run from the prolate shape to rest on the collocation panels
+  # (tether evolve --discretisation panels).  The stationarity test of tether evolve's
+  # defaults (co-moving velocity 1e-6 |U|, shape-change rate 1e-3) fires where U is still
+  # ~1e-3 from its stationary value: on the slow drainage mode both rates are ~(distance to
+  # rest) / tau, tau ~ 700 (docs/dynamics.md).  These thresholds put the end state within
+  # ~1e-5 of tether steady's U.
+  rest_stat_tol: 3.0e-9
+  rest_stat_rate: 3.0e-6
+  # the shapes of the figure: the formation, then the approach to rest
+  figure_times: [0.0, 0.016, 0.1, 0.4, 1.0, 10, 100, 1000, 100000]
+
+stability:             # linear stability on the collocation panels (target stability)
+  cases:
+    - {delta: 0.97, bo: 300}  # where the run from the prolate shape reaches rest quickly
+    - {delta: 0.97, bo: 490}  # Fig. 1's stationary state
+    - {delta: 0.93, bo: 304}  # Fig. 3's
+  # (nodes per panel, mesh_tol): tether steady's default first, then a coarser mesh, a
+  # lower and a higher panel order
+  variants: [[16, 1.0e-10], [16, 1.0e-8], [12, 1.0e-10], [20, 1.0e-10]]
 
 fig2:                  # shapes at fixed Delta as Bo grows
   delta: 0.93

@@ -47,9 +47,32 @@ properties:
       scheme: {enum: [ros2, ros34pw2]}
       snapshots: {type: array, items: {type: number, minimum: 0}}
       continued_t_end: {$ref: "#/definitions/positive"}
-      rest_wall: {$ref: "#/definitions/positive"}
-      rest_max_grid: {type: integer, minimum: 16, maximum: 4096}
+      rest_stat_tol: {$ref: "#/definitions/positive"}
+      rest_stat_rate: {$ref: "#/definitions/positive"}
+      figure_times: {type: array, items: {type: number, minimum: 0}}
     required: [enabled, delta, bo]
+  stability:
+    type: object
+    properties:
+      cases:
+        type: array
+        items:
+          type: object
+          properties:
+            delta: {$ref: "#/definitions/positive"}
+            bo: {type: number, minimum: 0}
+          required: [delta, bo]
+          additionalProperties: false
+      variants:
+        type: array
+        minItems: 1
+        items:
+          type: array
+          items: {type: number, exclusiveMinimum: 0}
+          minItems: 2
+          maxItems: 2
+    required: [cases, variants]
+    additionalProperties: false
   fig2:
     type: object
     properties:

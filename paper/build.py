@@ -8,15 +8,16 @@ the write-up (../figures/*.png of the same run directory).  Usage:
 
     python paper/build.py OUT.md LAMBDA.json STATIONARY.csv BIE.csv STEADY_WP.csv
         EVOLVE.h5 EVOLVE_WP.csv [--stability SPECTRA.json] [--inference INFERENCE_LOO.json]
+        [--rest REST_STATUS.json]
 """
 import json
 import sys
 
 import h5py
+import numpy as np
 import pandas as pd
 
 from tether.analysis.infer import alternatives_table, loo_table, percent
-from tether.analysis.spectra import spectrum_summary
 from tether.atomic import atomic_output
 
 LABELS = {
@@ -55,39 +56,66 @@ def lambda_table(fit):
 
 
 def stability_sentence(path, delta, bo):
-    """What the linear stability study says of the stationary state at (delta, bo), on each
-    grid computed, and of the relaxation it predicts where a run reached rest (empty
-    without the study)."""
+    """What the linear stability study (tether.dynamics.stability) says of the stationary
+    state at (delta, bo), and of the other states it computed (empty without the study)."""
     if not path:
         return ""
     with open(path) as f:
-        sp = json.load(f)
-    summary = spectrum_summary(sp, delta, bo)
-    rows = summary["rows"]
+        cases = json.load(f)["cases"]
     out = ""
-    if rows:
-        grids = " / ".join(str(r["N"]) for r in rows)
-        lead = " / ".join(f"{r['leading'][0]:+.3g}" for r in rows)
-        compared = " and ".join(str(n) for n in summary["compared"])
-        verdict = {"converged": f"; the grids N = {compared}, on which the state is a fixed "
-                                "point, agree to 10 %",
-                   "not converged": f"; not converged: the grids N = {compared}, on which "
-                                    "the state is a fixed point, differ",
-                   "one grid": "; only one grid has the state as a fixed point"}
-        out += (f"  Linearised about the stationary state (`tether stability`, N = {grids}): "
-                f"leading eigenvalue {lead}, slowest decaying "
-                + " / ".join(f"{r['slowest_decaying'][0]:.3g}" for r in rows)
-                + verdict[summary["verdict"]] + " (docs/stability.md).")
-    for key, m in sp.get("measured", {}).items():
-        d, b = (float(x) for x in key.split(":"))
-        at = spectrum_summary(sp, d, b)
-        if at["compared"]:
-            taus = ", ".join(f"{tau:.3g} (N = {n})"
-                             for tau, n in zip(at["relaxation_time"], at["compared"]))
-            out += (f"  At ({d:g}, {b:g}), where the run reaches rest, the slowest decaying "
-                    f"mode predicts a relaxation time of {taus} ({at['verdict']}) against "
-                    f"the {m['tau']:g} measured.")
+    for case in cases:
+        rows, conv = case["rows"], case["convergence"]
+        lam = case["slowest"][0]
+        res = " / ".join(f"{r['n']} nodes per panel at mesh_tol {r['mesh_tol']:g}"
+                         for r in rows)
+        here = np.isclose(case["delta"], delta) and np.isclose(case["bo"], bo)
+        which = "This" if here else f"At ({case['delta']:g}, {case['bo']:g}) the"
+        out += (f"  {which} stationary state linearised on the collocation panels ({res}): "
+                f"{'stable' if case['stable'] else 'unstable'}, slowest mode "
+                f"lambda = {lam:.5g} (tau = {-1 / lam:.4g}), the three slowest eigenvalues "
+                f"{'agree' if conv['converged'] else 'differ'} to {conv['worst']:.1e} across "
+                "the resolutions (docs/stability.md).")
     return out
+
+
+def fig1_paragraph(ev, steady_velocity, rest=None, stability=None):
+    """The Fig. 1 section's text: the grid run ``ev`` to t_end (its attributes) and the
+    panel run to rest's status (tether.analysis.rest) if given."""
+    scheme = json.loads(ev["settings"]).get("scheme", "ros2")
+    text = (f"Paper: released as a prolate spheroid at (Delta, Bo) = ({ev['delta']:g}, "
+            f"{ev['bo']:g}), the vesicle forms a tether joining a mother to a daughter and "
+            "becomes stationary.  Here: the tether forms by t ~ 0.1.")
+    if rest:
+        close = rest["closing_in"]
+        rows = {r["quantity"]: r for r in rest["end_state"]}
+        shape_gap = max(rows[k]["relative_difference"]
+                        for k in ("tether_radius", "tether_length", "daughter_radius"))
+        text += (f"  On the collocation panels (implicit BDF steps, median step "
+                 f"{rest['steps_taken']['medians'][-1]['median_dt']:.3g} time units at the "
+                 f"end) the run "
+                 + (f"passes the stationarity test (co-moving velocity <= "
+                    f"{rest['stationarity']['stat_tol']:g} |U|, shape-change rate <= "
+                    f"{rest['stationarity']['stat_rate']:g}) at t = {rest['final_time']:.4g}"
+                    if rest["stationary"] else
+                    f"is not stationary at t = {rest['final_time']:.4g}")
+                 + f" after {rest['steps']} steps: U = {rows['velocity']['run']:.6f}, "
+                 f"{rows['velocity']['relative_difference']:.1e} from tether steady's, r, L "
+                 f"and R2 within {shape_gap:.1e} of it; the last stretch closes in with an "
+                 f"e-folding time of {close['velocity_gap_efold']:.4g}"
+                 + (f" (the slowest mode of the linearisation: {close['relaxation_time']:.4g})"
+                    if close.get("relaxation_time") else "") + ".")
+        ov = rest.get("overlap")
+        if ov:
+            text += (f"  The Fourier-grid run ({scheme} steps, {ov['other_steps']} of them "
+                     f"to t = {ov['time']:.3g}, against the panels' {ov['steps_to_time']}) "
+                     f"gives U = {ov['other_velocity']:.5f} there, "
+                     f"{ov['relative_difference']:.1e} from the panels' (at most "
+                     f"{ov['max_relative_difference']:.1e} over the common times).")
+    else:
+        text += (f"  At t = {ev['final_time']:.3g} (Fourier grid, {scheme} steps) U = "
+                 f"{ev['velocity']:.2f} against the stationary solution's "
+                 f"{steady_velocity:.2f}.")
+    return text + stability_sentence(stability, ev["delta"], ev["bo"])
 
 
 def inference_section(path):
@@ -128,7 +156,7 @@ def inference_section(path):
 
 
 def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None,
-         inference=None):
+         inference=None, rest=None):
     fit = json.load(open(fit_json))
     st = pd.read_csv(table)
     b = pd.read_csv(bie, comment="#")
@@ -164,19 +192,8 @@ def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None
         "",
         "![Fig. 1](../figures/fig1_dynamics.png)",
         "",
-        f"Paper: released as a prolate spheroid at (Delta, Bo) = ({ev['delta']:g}, "
-        f"{ev['bo']:g}), the vesicle forms a tether joining a mother to a daughter and becomes "
-        f"stationary.  Here: the tether forms by t ~ 0.1; at t = {ev['final_time']:.3g} the "
-        + ("shape is stationary" if ev.get("stationary") else
-           f"shape is still moving (U = {ev['velocity']:.2f} against the stationary "
-           f"solution's {float(steady_fig1.velocity.iloc[0]):.2f}"
-           + (f"; relative shape-change rate {ev['shape_rate']:.2f} per unit time"
-              if "shape_rate" in ev else "") + ")")
-        + "; the long approach to rest is the subject of docs/dynamics.md (the run toward "
-        "rest is the resumable rule `evolve_fig1_rest`)."
-        + (f"  Time integrator: {json.loads(ev['settings']).get('scheme', 'ros2')}."
-           if "settings" in ev else "")
-        + stability_sentence(stability, ev["delta"], ev["bo"]),
+        fig1_paragraph(ev, float(steady_fig1.velocity.iloc[0]),
+                       json.load(open(rest)) if rest else None, stability),
         "",
         "## Fig. 2: stationary shapes at fixed excess area as Bo grows",
         "",
@@ -267,7 +284,7 @@ def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None
 if __name__ == "__main__":
     args = sys.argv[1:]
     optional = {}
-    for flag in ("--stability", "--inference"):
+    for flag in ("--stability", "--inference", "--rest"):
         if flag in args:
             i = args.index(flag)
             optional[flag[2:]] = args[i + 1]

@@ -11,6 +11,7 @@
 import os
 import sys
 
+from tether.dynamics.files import run_problem
 from tether.evolve.files import record_problem
 from tether.steady.files import state_problem
 from tether.workflow import (ConfigError, check_config, check_run_directory,
@@ -64,14 +65,13 @@ LONG_TIME_STEADY = state(LONG_TIME["delta"], LONG_TIME["bo"]) if LONG_TIME else 
 # its existence and its time stamp, so a damaged state (a full disk, a killed copy) would
 # otherwise be read by every rule downstream; set aside, it is computed again.  The Fig. 1
 # runs' checkpoints (.partial) are read by --resume.
-FIG1_RUNS = [
-    f"{OUT}/evolve/{name}{ext}"
-    for name in (["fig1.h5", "fig1_rest.h5"] if FIG1["enabled"] else [])
-    for ext in ("", ".partial")
-]
-for _line in set_aside_unusable(STATES, state_problem) + set_aside_unusable(
-    FIG1_RUNS, record_problem
-):
+def _fig1_runs(name):
+    return [f"{OUT}/evolve/{name}{ext}" for ext in ("", ".partial")] if FIG1["enabled"] else []
+
+
+for _line in (set_aside_unusable(STATES, state_problem)
+              + set_aside_unusable(_fig1_runs("fig1.h5"), record_problem)
+              + set_aside_unusable(_fig1_runs("fig1_rest.h5"), run_problem)):
     sys.stderr.write(f"{_line}\n")
 
 
@@ -125,6 +125,7 @@ def seed_of(wildcards):
 
 
 
-# the linear stability study's result (target studies, about 4 hours): Fig. 1 and the
-# write-up quote it when it is there, without making it an input
-STABILITY_JSON = f"{OUT}/benchmarks/stability_spectra.json"
+# the linear stability study's result (target stability, rules/stability.smk): Fig. 1,
+# the run to rest's status and the write-up quote it when it is there, without making it
+# an input
+STABILITY_JSON = f"{OUT}/stability/spectra.json"

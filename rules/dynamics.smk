@@ -1,4 +1,5 @@
-# The time-dependent run of Fig. 1 (tether evolve, resumable).
+# The time-dependent runs of Fig. 1 (tether evolve, resumable): from the prolate spheroid on
+# the Fourier grid to fig1.t_end (the formation), and on the collocation panels to rest.
 
 
 rule evolve_fig1:
@@ -34,38 +35,52 @@ rule evolve_fig1:
 
 
 rule evolve_fig1_rest:
-    """The Fig. 1 run continued toward rest, across invocations: each one resumes the run
-    file and adds up to fig1.rest_wall seconds (100-300 time units remain at t = 1, hours of
-    computing; docs/dynamics.md).  The run file is not a rule output, so neither a forced
-    rerun nor a failed job deletes it; the output is the status file.  Run it again with
-        snakemake --cores 2 --forcerun evolve_fig1_rest evolve_fig1_rest"""
+    """Fig. 1 from the prolate spheroid to rest on the collocation panels (tether evolve
+    --discretisation panels: implicit BDF steps that grow with the drainage time scale,
+    docs/dynamics.md), until the stationarity test of fig1.rest_stat_tol and
+    fig1.rest_stat_rate holds (resumes from its checkpoint).  The grid run to t_end
+    (evolve_fig1) is the independent check of the formation."""
+    output:
+        f"{OUT}/evolve/fig1_rest.h5",
+    params:
+        delta=FIG1["delta"],
+        bo=FIG1["bo"],
+        tol=FIG1.get("tol", 5e-6),
+        stat=f"--stat-tol {FIG1['rest_stat_tol']} --stat-rate {FIG1['rest_stat_rate']}"
+        if "rest_stat_tol" in FIG1 else "",
+    log:
+        f"{LOGS}/evolve_fig1_rest.log",
+    benchmark:
+        f"{RUNTIME}/evolve_fig1_rest.tsv"
+    threads: 2
+    priority: 10
+    resources:
+        mem_mb=4000,
+        runtime=120,
+    conda:
+        ENV
+    shell:
+        "tether evolve --discretisation panels --delta {params.delta} --bo {params.bo} "
+        "--initial prolate --tol {params.tol} {params.stat} --resume --threads {threads} "
+        "--out {output} 2> {log}"
+
+
+rule fig1_rest_status:
+    """The run to rest against tether steady at the same (Delta, Bo): the end state, the
+    late e-folding against the slowest mode of the stability study, the steps."""
     input:
-        evolve=f"{OUT}/evolve/fig1.h5",
+        run=f"{OUT}/evolve/fig1_rest.h5",
+        formation=f"{OUT}/evolve/fig1.h5",
         steady=state(FIG1["delta"], FIG1["bo"]),
     output:
         committed(f"{OUT}/evolve/fig1_rest_status.json"),
     params:
-        run=f"{OUT}/evolve/fig1_rest.h5",
-        delta=FIG1["delta"],
-        bo=FIG1["bo"],
-        tol=FIG1.get("tol", 5e-6),
-        filter_order=f"--filter-order {FIG1['filter_order']}" if "filter_order" in FIG1 else "",
-        scheme=f"--scheme {FIG1['scheme']}" if "scheme" in FIG1 else "",
-        wall=FIG1.get("rest_wall", 3000),
-        max_grid=FIG1.get("rest_max_grid", 2048),
+        # the stability study's committed result (target stability), read if present
+        spectrum=f"--spectrum {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
     log:
-        f"{LOGS}/evolve_fig1_rest.log",
-    threads: 1
-    resources:
-        runtime=int(FIG1.get("rest_wall", 3000) / 60) + 10,
+        f"{LOGS}/fig1_rest_status.log",
     conda:
         ENV
     shell:
-        # exit 4: the wall budget ended the invocation before rest (the run file is kept)
-        "budget=$(python studies/fig1_rest_status.py --budget {params.run} {params.wall}) && "
-        "(tether evolve --delta {params.delta} --bo {params.bo} --initial {input.evolve} "
-        "--tol {params.tol} {params.filter_order} {params.scheme} "
-        "--max-grid {params.max_grid} --max-wall $budget --resume --threads {threads} "
-        "--out {params.run} || [ $? -eq 4 ]) 2> {log} && "
-        "python studies/fig1_rest_status.py --evolve {params.run} --steady {input.steady} "
-        "--out {output} 2>> {log}"
+        "python -m tether.analysis.rest {input.run} {input.steady} {output} "
+        "--formation {input.formation} {params.spectrum} 2> {log}"

@@ -69,18 +69,21 @@ rule fig_lambda_sensitivity:
 rule fig1_dynamics:
     input:
         evolve=f"{OUT}/evolve/fig1.h5",
+        rest=f"{OUT}/evolve/fig1_rest.h5",
         steady=state(FIG1["delta"], FIG1["bo"]),
     output:
         pdf=committed(f"{OUT}/figures/fig1_dynamics.pdf"),
         png=committed(f"{OUT}/figures/fig1_dynamics.png"),
     params:
-        # the stability study's committed result (target studies, about 4 hours): read if
-        # present, not an input, so that the default run does not recompute it
-        stability=f"--stability {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
+        # the stability study's committed result (target stability): read if present, not
+        # an input, so that the default run does not recompute it
+        spectrum=f"--spectrum {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
+        times=",".join(str(t) for t in FIG1.get("figure_times", [])),
     log:
         f"{LOGS}/fig1_dynamics.log",
     conda:
         ENV
     shell:
         "python figures/fig1_dynamics.py {output.pdf} {output.png} {input.evolve} "
-        "{input.steady} {params.stability} 2> {log}"
+        "{input.steady} --rest {input.rest} {params.spectrum} "
+        + ("--times {params.times} " if FIG1.get("figure_times") else "") + "2> {log}"

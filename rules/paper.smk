@@ -12,6 +12,7 @@ rule paper:
         evolve_wp=f"{OUT}/benchmarks/evolve_work_precision.csv",
         figures=expand(f"{OUT}/figures/{{name}}.png", name=FIGURES),
         inference=f"{OUT}/fit/inference_loo.json",
+        rest=f"{OUT}/evolve/fig1_rest_status.json",
     output:
         committed(f"{OUT}/paper/reproduction.md"),
     params:
@@ -24,7 +25,7 @@ rule paper:
     shell:
         "python paper/build.py {output} {input.fit} {input.table} "
         "{input.bie} {input.steady_wp} {input.evolve} {input.evolve_wp} {params.stability} "
-        "--inference {input.inference} 2> {log}"
+        "--inference {input.inference} --rest {input.rest} 2> {log}"
 
 
 rule paper_benchmarks:
@@ -36,7 +37,7 @@ rule paper_benchmarks:
         hard=f"{OUT}/tables/hard_cases.md",
         diagnosis=f"{OUT}/benchmarks/fig1_diagnosis.json",
         long_time=[f"{OUT}/benchmarks/long_time_comparison.md"] if LONG_TIME else [],
-        stability=f"{OUT}/benchmarks/stability_spectra.md",
+        stability=f"{OUT}/stability/spectra.md",
         schemes=f"{OUT}/benchmarks/fig1_schemes.md",
     output:
         committed(f"{OUT}/paper/benchmarks.md"),

@@ -1,6 +1,6 @@
 # Research probes of the dynamics (target `studies`): why the Fig. 1 run is not yet
-# stationary, what sets its time step, the long-time limit against `tether steady`, and
-# the linear stability of stationary states (rules/studies_stability.smk).
+# stationary, what sets its time step, the long-time limit against `tether steady` (the
+# linear stability of stationary states: rules/stability.smk, target `stability`).
 
 
 rule studies:
@@ -12,7 +12,6 @@ rule studies:
         f"{OUT}/benchmarks/stepper_variants.json",
         [f"{OUT}/benchmarks/long_time_comparison.json", f"{OUT}/figures/long_time.pdf"]
         if LONG_TIME else [],
-        f"{OUT}/figures/stability_spectra.pdf",
 
 
 rule evolve_fig1_continued:

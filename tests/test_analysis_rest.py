@@ -36,3 +36,14 @@ def test_steps_reports_the_step_at_given_times_and_medians_by_decade():
     assert set(out["at"]) == {"1.1", "2", "5", "10", "20", "50", "100"}
     assert [m["t_to"] for m in out["medians"]][:3] == [2.0, 10.0, 100.0]
     assert sum(m["steps"] for m in out["medians"]) == len(h["time"]) - 1
+
+
+def test_overlap_compares_the_velocity_at_the_other_runs_end():
+    h = history()
+    other_hist = dict(time=h["time"][:20], velocity=h["velocity"][:20] * (1 + 1e-6))
+    other = dict(final_time=float(h["time"][19]), velocity=float(other_hist["velocity"][-1]),
+                 steps=20)
+    out = rest.overlap(h, other, other_hist)
+    assert out["relative_difference"] == pytest.approx(1e-6, rel=1e-3)
+    assert out["max_relative_difference"] == pytest.approx(1e-6, rel=1e-3)
+    assert out["steps_to_time"] == 20

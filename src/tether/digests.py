@@ -4,7 +4,7 @@ same, byte for byte.
 Usage: python -m tether.digests OUT.json RUN_DIR FILE [FILE ...]
 
 One entry per file, keyed by its path relative to RUN_DIR: a ``tether steady`` state or a
-``tether evolve`` run by its content less its provenance (timings, code version:
+``tether evolve`` run (either discretisation) by its content less its provenance (timings, code version:
 :func:`tether.steady.files.science_digest`, :func:`tether.evolve.files.science_digest`),
 any other file by the SHA-256 of its bytes.  The JSON is sorted and written atomically, so
 the same outputs give the same file; the workflow's rule ``science_digests`` writes
@@ -19,11 +19,13 @@ from pathlib import Path
 import h5py
 
 from .atomic import atomic_output
+from .dynamics import files as panel_files
 from .evolve import files as evolve_files
 from .steady import files as steady_files
 
 DIGESTS = {steady_files.FORMAT: steady_files.science_digest,
-           evolve_files.FORMAT: evolve_files.science_digest}
+           evolve_files.FORMAT: evolve_files.science_digest,
+           panel_files.FORMAT: panel_files.science_digest}
 
 
 def digest(path):

@@ -2,11 +2,13 @@
 how its end state compares with ``tether steady``, how it closed in (the late e-folding
 against the slowest mode of the linearisation), and what steps it took.
 
-Usage: python -m tether.analysis.rest RUN.h5 STEADY.h5 OUT.json [--formation GRID.h5]
+Usage: python -m tether.analysis.rest RUN.h5 STEADY.h5 OUT.json [--formation OTHER.h5]
            [--spectrum SPECTRA.json]
 
 RUN.h5 is a run of ``tether evolve`` (either discretisation), STEADY.h5 a ``tether steady``
-state; SPECTRA.json the stability study's result (:mod:`tether.dynamics.stability`).  The
+state, OTHER.h5 a run of the same case on the other discretisation over part of the time
+(the overlap: both from the prolate shape); SPECTRA.json the stability study's result
+(:mod:`tether.dynamics.stability`).  The
 targets of the comparison: U to 1e-5 relative, the tether's radius and length and the
 daughter's radius to 1e-4.  Timings are not in it (they change from run to run; the
 rule's benchmark record has them), so two runs of the same code write the same file.
@@ -110,11 +112,25 @@ def summary(run_path, steady_path, formation_path=None, spectra=None):
                                                                "stat_steps", "tol")}
     out["all_met"] = bool(all(r["met"] for r in out["end_state"]))
     if formation_path:
-        form, fh = read(formation_path)
-        out["formation"] = dict(final_time=float(form["final_time"]),
-                                steps=int(form["steps"]),
-                                discretisation=str(form.get("discretisation", "grid")))
+        out["overlap"] = overlap(hist, *read(formation_path))
     return out
+
+
+def overlap(hist, other, other_hist):
+    """The run against another run of the same case (the other discretisation) over their
+    common times: U at the other's final time (the history interpolated linearly between
+    the steps around it) and the largest difference of U over the common times."""
+    t, u = np.asarray(hist["time"], float), np.asarray(hist["velocity"], float)
+    to, uo = np.asarray(other_hist["time"], float), np.asarray(other_hist["velocity"], float)
+    end = float(other["final_time"])
+    common = (to >= max(t[0], to[0])) & (to <= min(t[-1], end))
+    diff = np.abs(np.interp(to[common], t, u) / uo[common] - 1.0)
+    at_end = float(np.interp(end, t, u))
+    return dict(time=end, velocity=at_end, other_velocity=float(other["velocity"]),
+                relative_difference=abs(at_end / float(other["velocity"]) - 1.0),
+                max_relative_difference=float(np.max(diff)) if diff.size else None,
+                other_steps=int(other["steps"]), steps_to_time=int(np.sum(t <= end)),
+                other_discretisation=str(other.get("discretisation", "grid")))
 
 
 def main(argv=None):

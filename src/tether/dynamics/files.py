@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import scene
 from ..atomic import atomic_output
+from ..hdf5 import content_digest, file_problem
 from ..steady.collocation import Mesh
 from ..steady.solve import independent_checks
 from ..version import code_version
@@ -24,6 +25,26 @@ from .record import PanelRecord, measurements, steady_view
 from .stepper import Level, PanelSettings
 
 FORMAT = "tether-evolve-panels-1"
+#: what records how and when a run was made, not what it computed (science_digest)
+PROVENANCE_ATTRS = ("wall_seconds", "version")
+PROVENANCE_DATASETS = ("history/wall",)
+#: what write_run always writes (run_problem)
+ALWAYS_ATTRS = ("format", "delta", "bo", "initial", "t_end", "complete", "settings",
+                "final_time", "stationary", "steps")
+ALWAYS_NODES = ("history/time", "snapshots", "state/level0/X", "state/level0/breaks",
+                "state@dt", "state@order")
+
+
+def run_problem(path):
+    """Why ``path`` is not a complete panel run file (final or checkpoint) of this format,
+    in a few words, or ``None`` (:func:`tether.hdf5.file_problem`)."""
+    return file_problem(path, FORMAT, "tether evolve (panels)", ALWAYS_ATTRS, ALWAYS_NODES)
+
+
+def science_digest(path):
+    """SHA-256 of a run file's content less its provenance: the same for two runs of one
+    case (:func:`tether.hdf5.content_digest`)."""
+    return content_digest(path, PROVENANCE_ATTRS, PROVENANCE_DATASETS)
 
 
 def write_run(path, record, stepper, final=True):
