@@ -293,7 +293,7 @@ def test_generated_blocks_of_the_experiments_page_match_the_committed_files():
     loaded = [json.loads(p.read_text()) for p in (
         FULL / "fit" / "inference_loo.json", FULL / "benchmarks" / "long_time_comparison.json",
         FULL / "evolve" / "fig1_rest_status.json",
-        FULL / "benchmarks" / "stability_spectra.json")]
+        FULL / "stability" / "spectra.json")]
     expected = infer.docs_blocks(*loaded)
     found = _blocks((ROOT / "docs" / "experiments.md").read_text())
     assert set(found) == set(expected)
@@ -306,13 +306,13 @@ def test_generated_blocks_of_the_experiments_page_match_the_committed_files():
 def test_relaxation_times_are_read_from_the_files():
     lt = json.loads((FULL / "benchmarks" / "long_time_comparison.json").read_text())
     rest = json.loads((FULL / "evolve" / "fig1_rest_status.json").read_text())
-    spectra = json.loads((FULL / "benchmarks" / "stability_spectra.json").read_text())
+    spectra = json.loads((FULL / "stability" / "spectra.json").read_text())
     rows = infer.relaxation_times(lt, rest, spectra)
     values = [r["value"] for r in rows]
     assert lt["final_time"] in values and rest["final_time"] in values
     assert rest["closing_in"]["velocity_gap_efold"] in values
-    key = f"{lt['delta']:g}:{lt['bo']:g}"
-    assert spectra["measured"][key]["tau"] in values
+    for case in spectra["cases"]:
+        assert case["relaxation_time"] in values
 
 
 def test_committed_write_up_carries_the_committed_leave_one_out():

@@ -20,6 +20,8 @@ PNG = bytes.fromhex(
 
 DRAG = ["drag", "--axial", "2", "--equatorial", "1"]
 STEADY = ["steady", "--delta", "0.93", "--bo", "10", "--out", "{out}", "--quiet"]
+PANELS = ["evolve", "--discretisation", "panels", "--delta", "0.93", "--bo", "20", "--t-end",
+          "0.004"]
 EVOLVE = ["evolve", "--delta", "0.93", "--bo", "20", "--t-end", "0.004", "--grid", "48",
           "--out", "{out}", "--quiet"]
 
@@ -120,6 +122,16 @@ CASES = (
     + _numbers(EVOLVE, "--initial", ["{txt}", "{png}", "{other_h5}", "{missing}", "{dir}"],
                INITIAL_WORDS)
     + _numbers(EVOLVE, "--out", ["/proc/x.h5", "{txt}/x.h5", "{dir}"], OUT_WORDS)
+    + _numbers(PANELS, "--mesh-tol", NON_FINITE + ["0", "1e-14", "1e-3", "x"],
+               ("--mesh-tol", "[1e-13, 0.0001]"))
+    + _numbers(PANELS, "--max-panels", ["3", "2001", "10.5", "x"], ("--max-panels", "[4, 2000]"))
+    + _numbers(PANELS, "--max-order", ["0", "6", "2.5", "x"], ("--max-order", "[1, 5]"))
+    + _numbers(PANELS, "--dt-max", NON_FINITE + ["0", "2e6"], ("--dt-max", "(0, 1e+06]"))
+    + [(f"evolve panels with {opt}", _opt(PANELS, opt, value), (opt, "--discretisation grid"))
+       for opt, value in (("--grid", "64"), ("--max-grid", "640"), ("--filter-order", "16"),
+                          ("--scheme", "ros2"), ("--deflate-every", "5"))]
+    + _numbers(EVOLVE, "--discretisation", ["fourier", "", "Panels"],
+               ("--discretisation", "grid", "panels"))
 )
 
 

@@ -32,6 +32,7 @@ dimensionless numbers; unit parsing is the command line's (:mod:`tether.cli.infe
 Usage:
     python -m tether.analysis.infer loo TABLE.csv LAMBDA.json OUT.csv OUT.json [--boot N]
     python -m tether.analysis.infer docs LOO.json LONG_TIME.json REST_STATUS.json SPECTRA.json
+        (SPECTRA.json: stability/spectra.json of the stability study)
 """
 import argparse
 import json
@@ -758,32 +759,34 @@ def groups_table(r0s=(5e-6, 10e-6, 20e-6, 40e-6), bos=(100.0, 300.0, 1000.0),
 # ------------------------------------------------------------------ relaxation times
 
 def relaxation_times(long_time, rest_status, spectra):
-    """The measured times toward rest, in units of eta R0^3 / kappa, from the committed
-    results: the run from the prolate shape at the long-time case (its stationarity time
-    and the e-folding time of its velocity gap), and the Fig. 1 run continued toward rest
-    (its e-folding time, its remaining gap, how long it ran).  Each entry: what, value,
-    source."""
+    """The measured and predicted times toward rest, in units of eta R0^3 / kappa, from the
+    committed results: the grid run from the prolate shape at the long-time case (its
+    stationarity time), the Fig. 1 run from the prolate shape to rest on the panels (its
+    stationarity time, the e-folding time of its final approach) and the slowest mode of
+    the linearisation of each stationary state of the stability study.  Each entry: case,
+    what, value, source."""
     lt = (long_time["delta"], long_time["bo"])
-    measured = spectra.get("measured", {}).get(f"{lt[0]:g}:{lt[1]:g}")
     ci = rest_status["closing_in"]
-    gap = ci["history"][-1]["velocity_gap"]
-    state = ("stationary" if rest_status["stationary"] else
-             f"not stationary (abs(U / U_steady - 1) = {gap:.2g} at its end)")
-    out = [dict(case=lt, what="from the prolate shape to stationary (the run's test: "
-                "co-moving velocity <= 1e-6 abs(U), shape-change rate <= 1e-3)",
-                value=long_time["final_time"], source="benchmarks/long_time_comparison.json: final_time")]
-    if measured:
-        out.append(dict(case=lt, what="e-folding time of abs(U / U_steady - 1) on the final "
-                        "approach", value=measured["tau"],
-                        source="benchmarks/stability_spectra.json: measured"))
-    out += [
-        dict(case="fig1", what=f"the Fig. 1 run continued from t = 1 toward rest: "
-             f"{rest_status['final_time']:.3g} more, {state}",
-             value=rest_status["final_time"], source="evolve/fig1_rest_status.json: final_time"),
-        dict(case="fig1", what="e-folding time of abs(U / U_steady - 1) over that run's "
-             "second half", value=ci["velocity_gap_efold"],
-             source="evolve/fig1_rest_status.json: closing_in.velocity_gap_efold"),
-    ]
+    stat = rest_status["stationarity"]
+    state = ("to the stationarity test" if rest_status["stationary"] else
+             "not yet stationary at")
+    out = [dict(case=lt, what="from the prolate shape to stationary (Fourier grid; the "
+                "run's test: co-moving velocity <= 1e-6 abs(U), shape-change rate <= 1e-3)",
+                value=long_time["final_time"],
+                source="benchmarks/long_time_comparison.json: final_time"),
+           dict(case="fig1", what=f"from the prolate shape {state} (panels; co-moving "
+                f"velocity <= {stat['stat_tol']:g} abs(U), shape-change rate <= "
+                f"{stat['stat_rate']:g})", value=rest_status["final_time"],
+                source="evolve/fig1_rest_status.json: final_time"),
+           dict(case="fig1", what="e-folding time of abs(U / U_steady - 1) over that run's "
+                "second half", value=ci["velocity_gap_efold"],
+                source="evolve/fig1_rest_status.json: closing_in.velocity_gap_efold")]
+    for case in spectra.get("cases", []):
+        if case.get("relaxation_time"):
+            out.append(dict(case=(case["delta"], case["bo"]),
+                            what="slowest mode of the linearised evolution, -1/lambda",
+                            value=case["relaxation_time"],
+                            source="stability/spectra.json: relaxation_time"))
     return out
 
 
@@ -864,7 +867,7 @@ def main(argv=None):
     do.add_argument("loo", help="the leave-one-out summary (fit/inference_loo.json)")
     do.add_argument("long_time", help="benchmarks/long_time_comparison.json")
     do.add_argument("rest_status", help="evolve/fig1_rest_status.json")
-    do.add_argument("spectra", help="benchmarks/stability_spectra.json")
+    do.add_argument("spectra", help="stability/spectra.json")
     do.add_argument("--fig1", nargs=2, type=float, default=(0.97, 490.0),
                     metavar=("DELTA", "BO"), help="the Fig. 1 case (default 0.97 490)")
     do.add_argument("--write", metavar="PAGE",
