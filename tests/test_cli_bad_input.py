@@ -21,7 +21,7 @@ PNG = bytes.fromhex(
 DRAG = ["drag", "--axial", "2", "--equatorial", "1"]
 STEADY = ["steady", "--delta", "0.93", "--bo", "10", "--out", "{out}", "--quiet"]
 PANELS = ["evolve", "--discretisation", "panels", "--delta", "0.93", "--bo", "20", "--t-end",
-          "0.004"]
+          "0.004", "--out", "{out}", "--quiet"]
 EVOLVE = ["evolve", "--delta", "0.93", "--bo", "20", "--t-end", "0.004", "--grid", "48",
           "--out", "{out}", "--quiet"]
 
