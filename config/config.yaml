@@ -74,6 +74,10 @@ stability:             # linear stability on the collocation panels (target stab
   # lower and a higher panel order
   variants: [[16, 1.0e-10], [16, 1.0e-8], [12, 1.0e-10], [20, 1.0e-10]]
 
+drainage:              # the Poiseuille law against the slowest mode (target stability)
+  delta: 0.97
+  bo: [300, 400, 450, 490]   # the chain's tethered states (states of `chains`)
+
 fig2:                  # shapes at fixed Delta as Bo grows
   delta: 0.93
   bo: [59, 100, 150, 200, 250, 304]

@@ -73,6 +73,16 @@ properties:
           maxItems: 2
     required: [cases, variants]
     additionalProperties: false
+  drainage:
+    type: object
+    properties:
+      delta: {$ref: "#/definitions/positive"}
+      bo:
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0}
+    required: [delta, bo]
+    additionalProperties: false
   fig2:
     type: object
     properties:

@@ -129,3 +129,5 @@ def seed_of(wildcards):
 # the run to rest's status and the write-up quote it when it is there, without making it
 # an input
 STABILITY_JSON = f"{OUT}/stability/spectra.json"
+# the drainage law along one family (target stability)
+DRAINAGE_JSON = f"{OUT}/stability/drainage.json"

@@ -73,7 +73,7 @@ def linearised_operator(delta, bond, mesh, X):
     G = P_zeta
     seconds.update(evaluate=t1 - t0, kernel=t2 - t1, operator=time.perf_counter() - t2)
     return G, dict(seconds=seconds, velocity=float(lay.split(X)[2][eq.P_U]),
-                   residual=float(np.max(np.abs(ev["F"]))), n_nodes=M)
+                   residual=float(np.max(np.abs(ev["F"]))), n_nodes=M, responses=V)
 
 
 def spectrum(delta, bond, mesh, X, count=12):
@@ -93,6 +93,17 @@ def spectrum(delta, bond, mesh, X, count=12):
     info.update(eigenvalues=lam[:count], right=vr[:, :count], left=vl[:, :count],
                 all_eigenvalues=lam)
     return info
+
+
+def mode_unknowns(info, k=0):
+    """The change of every unknown along mode k of :func:`spectrum`, and its normal
+    displacement at the nodes: (dX, zeta), real parts, in one normalisation.  (The
+    responses of L0 to the eigenvector z of G are dX = V z, whose normal displacement is
+    G z = z / lambda.)"""
+    z = info["right"][:, k]
+    lam = info["eigenvalues"][k]
+    phase = np.exp(-1j * np.angle(z[np.argmax(np.abs(z))]))
+    return (info["responses"] @ z * phase).real, (z / lam * phase).real
 
 
 def resolved_state(state, n=None, mesh_tol=None):
