@@ -4,30 +4,25 @@ For rigid prolate spheroids of aspect ratio 1, 10, 100 and 200 translating along
 axis, solve the resistance problem on increasingly fine panels and record the relative
 drag error (exact: Oberbeck), the max relative traction error (exact: t ~ x.n), the
 number of unknowns and the median wall time of assembly + solve on ONE core (numba and
-BLAS threads set to 1 before numpy is imported).  Variants compared in the same run:
+BLAS threads set to 1, tether.threads).  Variants compared in the same run:
 graded panels with 16 or 8 nodes, and 16-node panels without pole grading.
 
 Usage: python benchmarks/bie_work_precision.py --out data/benchmarks/bie_work_precision.csv
 """
-import os
+import argparse
+import platform
+import sys
+import time
+from pathlib import Path
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
+import pandas as pd
 
-import argparse  # noqa: E402
-import platform  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.bie.exact import ellipsoid_traction, spheroid_drag  # noqa: E402
-from tether.bie.rigid import rigid_traction  # noqa: E402
-from tether.surface.shapes import sphere, spheroid  # noqa: E402
-from tether.bie.single_layer import single_layer_matrix  # noqa: E402
+from tether import code_version, threads
+from tether.bie.exact import ellipsoid_traction, spheroid_drag
+from tether.bie.rigid import rigid_traction
+from tether.surface.shapes import sphere, spheroid
+from tether.bie.single_layer import single_layer_matrix
 
 VARIANTS = {
     "graded n=16": dict(n=16, grade=True, panels=(2, 3, 4, 6, 8, 12, 16, 24, 32)),
@@ -82,6 +77,7 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="first 4 resolutions only")
     args = ap.parse_args(argv)
+    threads.limit(1)
     df = run(args.repeats, args.quick)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -10,12 +10,12 @@ cores, with and without the one-thread rule.  Columns: n, blas_threads,
 competitor_threads (0: no competitor), median_seconds.
 """
 import argparse
-import os
 import subprocess
 import sys
 import time
 
 from tether.atomic import atomic_output
+from tether.threads import environment
 
 TIMER = r"""
 import time, numpy as np
@@ -38,9 +38,8 @@ while True:
 
 
 def timed(n, threads):
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}
-    out = subprocess.run([sys.executable, "-c", TIMER.format(n=n)], env=env, check=True,
-                         capture_output=True, text=True).stdout
+    out = subprocess.run([sys.executable, "-c", TIMER.format(n=n)], env=environment(threads),
+                         check=True, capture_output=True, text=True).stdout
     return float(out.strip())
 
 
@@ -52,9 +51,7 @@ def main(argv=None):
     for competitor in (0, 1, 2):
         busy = None
         if competitor:
-            env = {**os.environ, "OPENBLAS_NUM_THREADS": str(competitor),
-                   "OMP_NUM_THREADS": str(competitor)}
-            busy = subprocess.Popen([sys.executable, "-c", BUSY], env=env)
+            busy = subprocess.Popen([sys.executable, "-c", BUSY], env=environment(competitor))
             time.sleep(1.0)
         try:
             for n in (352, 1056):

@@ -14,13 +14,13 @@ stderr; no RUN.h5).  A failure is a result here, not an error of the workflow.
 """
 import argparse
 import json
-import os
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 from tether.atomic import atomic_output
+from tether.threads import environment
 
 OUTCOMES = {0: "complete", 4: "capped", 3: "failed"}
 
@@ -51,7 +51,7 @@ def main(argv=None):
     lines = []
     # progress lines are passed through as they come (the log shows the run's state)
     with subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, bufsize=1,
-                          env={**os.environ, "OPENBLAS_NUM_THREADS": "1"}) as proc:
+                          env=environment(1)) as proc:
         for line in proc.stderr:
             sys.stderr.write(line)
             sys.stderr.flush()

@@ -20,27 +20,22 @@ steps, rejected, seconds, and the errors.  Usage:
 
     python benchmarks/evolve_work_precision.py --out data/benchmarks/evolve_work_precision.csv
 """
-import os
+import argparse
+import platform
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
+import pandas as pd
 
-import argparse  # noqa: E402
-import platform  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.analysis.tables import write_csv  # noqa: E402
-from tether.evolve.profiles import SpectralProfile  # noqa: E402
-from tether.evolve.run import evolve  # noqa: E402
-from tether.evolve.settings import EvolveSettings  # noqa: E402
-from tether.evolve.spectral import basis  # noqa: E402
+from tether import code_version, threads
+from tether.analysis.tables import write_csv
+from tether.evolve.profiles import SpectralProfile
+from tether.evolve.run import evolve
+from tether.evolve.settings import EvolveSettings
+from tether.evolve.spectral import basis
 
 DELTA, BOND, T_END = 0.97, 490.0, 0.05
 TOLS = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7)
@@ -112,6 +107,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true",
                     help="two tolerances and two grids only (smoke test)")
     args = ap.parse_args(argv)
+    threads.limit(1)
 
     def log(msg):
         print(msg, file=sys.stderr, flush=True)

@@ -28,6 +28,7 @@ import numpy as np
 
 from tether import code_version
 from tether.atomic import atomic_output
+from tether.threads import environment
 
 CASE = ["--delta", "0.97", "--bo", "490", "--initial", "prolate", "--t-end", "1",
         "--tol", "5e-6", "--filter-order", "16", "--threads", "1", "--quiet",
@@ -43,8 +44,7 @@ while True:
 
 
 def one_run(scheme, out):
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
-           "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
+    env = environment(1)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(["tether", "evolve", *CASE, "--scheme", scheme, "--out", str(out)],
@@ -126,8 +126,7 @@ def main(argv=None):
     load_before = list(os.getloadavg())
     busy = None
     if args.busy:
-        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-        busy = subprocess.Popen([sys.executable, "-c", BUSY], env=env)
+        busy = subprocess.Popen([sys.executable, "-c", BUSY], env=environment(1))
     rows = []
     try:
         for k in range(args.pairs):

@@ -16,22 +16,18 @@ aspect ratio 2 on the time stepper's grid) and the same traction, median of 3:
 assembly_seconds, vector_seconds, matrix_seconds, ratio (matrix / vector),
 relative_difference (max |u_matrix - u_vector| / max |u_vector|).  One thread.
 """
-import os
+import argparse
+import csv
+import sys
+import time
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+import numpy as np
 
-import argparse  # noqa: E402
-import csv  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from tether.atomic import atomic_output  # noqa: E402
-from tether.bie.single_layer import single_layer_matrix  # noqa: E402
-from tether.evolve import spectral  # noqa: E402
-from tether.evolve.mechanics import grid_single_layer, grid_velocity, meridian  # noqa: E402
+from tether import threads
+from tether.atomic import atomic_output
+from tether.bie.single_layer import single_layer_matrix
+from tether.evolve import spectral
+from tether.evolve.mechanics import grid_single_layer, grid_velocity, meridian
 
 SIZES = (352, 704, 1056, 1408, 1760, 2112)
 REPEATS = 3
@@ -70,6 +66,7 @@ def main(argv=None):
     ap.add_argument("--out", required=True)
     ap.add_argument("--sizes", type=int, nargs="*", default=list(SIZES))
     a = ap.parse_args(argv)
+    threads.limit(1)
     bad = [n for n in a.sizes if n < 8 or n % 8]
     if bad:
         print(f"--sizes: grid sizes must be multiples of 8 and >= 8, got {bad}", file=sys.stderr)

@@ -7,22 +7,18 @@ to choose the sweep of the workflow (docs/sweep.md) and for the hard-case table.
 
 Usage: python benchmarks/reach.py --delta 0.93 --bo-max 600 --out data/reach/d0.93.csv
 """
-import os
+import argparse
+import sys
+import time
+from pathlib import Path
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+import pandas as pd
 
-import argparse  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import pandas as pd  # noqa: E402
-
-from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.steady.continuation import predict  # noqa: E402
-from tether.steady.solve import solve_state  # noqa: E402
-from tether.steady.state import ConvergenceError, ResolutionError, SteadySettings  # noqa: E402
+from tether import threads
+from tether.analysis.measure import measure, profile_from_state
+from tether.steady.continuation import predict
+from tether.steady.solve import solve_state
+from tether.steady.state import ConvergenceError, ResolutionError, SteadySettings
 
 KEEP = ("has_tether", "tether_radius", "tether_length", "daughter_radius",
         "junction_tension", "daughter_tension", "mother_radius", "aspect_ratio",
@@ -80,6 +76,7 @@ def main(argv=None):
     ap.add_argument("--wall-limit", type=float, default=None, help="seconds")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
+    threads.limit(1)
     df, status = run(args.delta, args.bo_max, wall_limit=args.wall_limit)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -10,26 +10,21 @@ relative error of every quantity.  Usage:
 
     python benchmarks/steady_work_precision.py --out data/benchmarks/steady_work_precision.csv
 """
-import os
+import argparse
+import platform
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
+import pandas as pd
 
-import argparse  # noqa: E402
-import platform  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.steady.continuation import continuation  # noqa: E402
-from tether.steady.solve import solve_state  # noqa: E402
-from tether.steady.state import SteadySettings  # noqa: E402
+from tether import code_version, threads
+from tether.analysis.measure import measure, profile_from_state
+from tether.steady.continuation import continuation
+from tether.steady.solve import solve_state
+from tether.steady.state import SteadySettings
 
 CASES = {"pear (0.93, 59)": (0.93, 59.0, 10.0),
          "tether (0.93, 304)": (0.93, 304.0, 10.0),
@@ -88,6 +83,7 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="only the (0.93, 304) case")
     args = ap.parse_args(argv)
+    threads.limit(1)
     cases = {k: v for k, v in CASES.items() if not args.quick or "304" in k}
     df = run(cases, args.repeats)
     out = Path(args.out)

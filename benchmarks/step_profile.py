@@ -11,29 +11,24 @@ stage solve, the remeshing, W's positive modes (a dense eigendecomposition) and 
 Jacobian along them.  Then whole steps of each scheme at a fixed step of 1e-3 (median
 seconds per step over --repeats steps) and the count of each piece per step.
 """
-import os
+import argparse
+import json
+import sys
+import time
+from dataclasses import replace
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import h5py
+import numpy as np
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
-
-import h5py  # noqa: E402
-import numpy as np  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.bie.single_layer import single_layer_matrix  # noqa: E402
-from tether.evolve import spectral  # noqa: E402
-from tether.evolve.frame import Frame  # noqa: E402
-from tether.evolve.mechanics import grid_single_layer, meridian  # noqa: E402
-from tether.evolve.remesh import remesh  # noqa: E402
-from tether.evolve.settings import EvolveSettings, EvolveState  # noqa: E402
-from tether.evolve.stepper import Evolver  # noqa: E402
+from tether import code_version, threads
+from tether.atomic import atomic_output
+from tether.bie.single_layer import single_layer_matrix
+from tether.evolve import spectral
+from tether.evolve.frame import Frame
+from tether.evolve.mechanics import grid_single_layer, meridian
+from tether.evolve.remesh import remesh
+from tether.evolve.settings import EvolveSettings, EvolveState
+from tether.evolve.stepper import Evolver
 
 
 def median_seconds(f, repeats):
@@ -53,6 +48,7 @@ def main(argv=None):
     ap.add_argument("--time", type=float, default=0.7)
     ap.add_argument("--repeats", type=int, default=5)
     a = ap.parse_args(argv)
+    threads.limit(1)
     if a.repeats < 1:
         ap.error(f"--repeats must be at least 1, got {a.repeats}")
     with h5py.File(a.evolve, "r") as f:

@@ -20,6 +20,7 @@ dependencies:
   - mpmath=1.3.0
   - sympy=1.14.0
   - pint=0.25.3
+  - threadpoolctl=3.8.0
   - pip
   - pip:
       - -e ..

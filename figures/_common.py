@@ -4,14 +4,15 @@ Figure scripts read cached files only (HDF5 states, CSV tables, JSON fits); they
 a simulation.  Shapes are drawn to scale (equal axes), the front (settling direction, -z)
 at the bottom.
 """
+import h5py
 import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
+from tether.atomic import atomic_output
+
+# files only, never a window: pyplot switches to the Agg canvas (no figure exists yet)
 matplotlib.use("Agg")
-import h5py  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from tether.atomic import atomic_output  # noqa: E402
 
 plt.rcParams.update({"font.size": 9, "axes.linewidth": 0.8, "savefig.bbox": "tight",
                      "figure.dpi": 110})

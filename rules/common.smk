@@ -10,10 +10,11 @@ import sys
 
 from tether.workflow import ConfigError, check_config, spell, state_name
 
-# Every job is single-threaded (one thread each, two jobs share the two cores): two jobs
-# with 2 OpenBLAS threads each made a 1056 x 1056 solve 10x slower (BENCHMARKS.md 4d).
-for _blas in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_blas, "1")
+# Threads: Snakemake gives each job's shell command OMP_NUM_THREADS, OPENBLAS_NUM_THREADS
+# and MKL_NUM_THREADS equal to the rule's `threads` (1 unless a rule says otherwise), the
+# `tether` commands get `--threads {threads}` and the scripts pin one thread themselves
+# (tether.threads): two jobs with 2 OpenBLAS threads each made a 1056 x 1056 solve 10x
+# slower (BENCHMARKS.md 4d).
 
 try:
     check_config(config, "config/schema.yaml", workflow.config_settings.overwrite_config)

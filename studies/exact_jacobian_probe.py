@@ -33,28 +33,23 @@ Measured and written to OUT.json (a line per item on stderr):
 
 One core, about 5 minutes at N = 352.
 """
-import os
+import argparse
+import json
+import sys
+import time
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
+import scipy.linalg
+import scipy.sparse.linalg as spla
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-import scipy.linalg  # noqa: E402
-import scipy.sparse.linalg as spla  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.evolve.files import read_record  # noqa: E402
-from tether.evolve.frame import Frame  # noqa: E402
-from tether.evolve.mechanics import grid_velocity, kernel_derivative  # noqa: E402
-from tether.evolve.scheme import ROS2  # noqa: E402
-from tether.evolve.settings import EvolveError  # noqa: E402
-from tether.evolve.spectral import basis  # noqa: E402
+from tether import code_version, threads
+from tether.atomic import atomic_output
+from tether.evolve.files import read_record
+from tether.evolve.frame import Frame
+from tether.evolve.mechanics import grid_velocity, kernel_derivative
+from tether.evolve.scheme import ROS2
+from tether.evolve.settings import EvolveError
+from tether.evolve.spectral import basis
 
 ROS_STEPS = (1.5e-3, 6e-3, 2e-2, 5e-2, 1e-1, 3e-1)
 NEWTON_STEPS = (3e-3, 3e-2)
@@ -224,6 +219,7 @@ def main(argv=None):
     p.add_argument("--evolve", required=True)
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
+    threads.limit(1)
     t_start = time.perf_counter()
     rec = read_record(a.evolve)
     probe = Probe(rec)

@@ -18,39 +18,34 @@ Usage: python studies/fig1_diagnosis.py --evolve data/evolve/fig1.h5
 All numbers go to OUT.json; a one-line summary per item to stderr.  One core; ~5 minutes
 (item 2 at N = 1760 dominates).
 """
-import os
+import argparse
+import json
+import sys
+import time
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.steady import shape_equation as se  # noqa: E402
-from tether import scene  # noqa: E402
-from tether.steady.mesh import adapted_breaks  # noqa: E402
-from tether.steady.problem import rigid_traction_at_nodes  # noqa: E402
-from tether.steady.solve import solve_state  # noqa: E402
-from tether.steady.state import ConvergenceError, SteadySettings, SteadyState  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.steady.collocation import Layout, Mesh, integration_matrix  # noqa: E402
-from tether.evolve.files import read_record  # noqa: E402
-from tether.evolve.frame import Frame  # noqa: E402
-from tether.evolve.initial import initial_state  # noqa: E402
-from tether.evolve.profiles import SpectralProfile  # noqa: E402
-from tether.evolve.record import measurements  # noqa: E402
-from tether.evolve.remesh import resolution_tail  # noqa: E402
-from tether.evolve.settings import EvolveSettings  # noqa: E402
-from tether.evolve.spectral import basis, cos_coefficients, sin_coefficients  # noqa: E402
-from tether.evolve.stepper import Evolver  # noqa: E402
-from tether.steady.files import read_attrs  # noqa: E402
-from tether.bie.quadrature import differentiation_matrix, gauss_legendre  # noqa: E402
-from tether.bie.single_layer import single_layer_matrix  # noqa: E402
+from tether import code_version, threads
+from tether.steady import shape_equation as se
+from tether import scene
+from tether.steady.mesh import adapted_breaks
+from tether.steady.problem import rigid_traction_at_nodes
+from tether.steady.solve import solve_state
+from tether.steady.state import ConvergenceError, SteadySettings, SteadyState
+from tether.atomic import atomic_output
+from tether.steady.collocation import Layout, Mesh, integration_matrix
+from tether.evolve.files import read_record
+from tether.evolve.frame import Frame
+from tether.evolve.initial import initial_state
+from tether.evolve.profiles import SpectralProfile
+from tether.evolve.record import measurements
+from tether.evolve.remesh import resolution_tail
+from tether.evolve.settings import EvolveSettings
+from tether.evolve.spectral import basis, cos_coefficients, sin_coefficients
+from tether.evolve.stepper import Evolver
+from tether.steady.files import read_attrs
+from tether.bie.quadrature import differentiation_matrix, gauss_legendre
+from tether.bie.single_layer import single_layer_matrix
 
 
 def log(msg):
@@ -246,6 +241,7 @@ def main(argv=None):
     ap.add_argument("--dynamic-grids", default="352,512,704,1024")
     ap.add_argument("--steady-grids", default="1024,1408,1760")
     args = ap.parse_args(argv)
+    threads.limit(1)
     rec = read_record(args.evolve)
     res = dict(code_version=code_version(), delta=rec.delta, bo=rec.bond,
                evolve=args.evolve, steady=args.steady)

@@ -12,24 +12,19 @@ single-layer assemblies along v), and the steps h* = 1 / (gamma lam) at which th
 matrix I - gamma h W of ROS2 and of ROS34PW2 is singular (docs/dynamics.md, "A third-order
 stepper").
 """
-import os
+import argparse
+import json
+import sys
+import time
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+import h5py
+import numpy as np
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-
-import h5py  # noqa: E402
-import numpy as np  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.evolve import spectral  # noqa: E402
-from tether.evolve.frame import Frame  # noqa: E402
-from tether.evolve.scheme import SCHEMES  # noqa: E402
+from tether import code_version, threads
+from tether.atomic import atomic_output
+from tether.evolve import spectral
+from tether.evolve.frame import Frame
+from tether.evolve.scheme import SCHEMES
 
 LAM_MIN = 10.0
 
@@ -63,6 +58,7 @@ def main(argv=None):
     ap.add_argument("--out", required=True)
     ap.add_argument("--t-min", type=float, default=0.05)
     a = ap.parse_args(argv)
+    threads.limit(1)
     with h5py.File(a.evolve, "r") as f:
         bond = float(f.attrs["bo"])
         settings = json.loads(f.attrs["settings"])

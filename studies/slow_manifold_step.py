@@ -23,29 +23,24 @@ stationary state, where the run takes steps of ~1.5e-3 for 5 minutes per time un
 Every number goes to OUT.json; a line per item to stderr.  One core, ~3 minutes (item 4
 adds ~1 minute at N = 352).
 """
-import os
+import argparse
+import copy
+import dataclasses
+import json
+import sys
+import time
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
 
-import argparse  # noqa: E402
-import copy  # noqa: E402
-import dataclasses  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.evolve.files import read_record  # noqa: E402
-from tether.evolve.frame import Frame  # noqa: E402
-from tether.evolve.mechanics import grid_velocity, kernel_derivative  # noqa: E402
-from tether.evolve.scheme import ROS2  # noqa: E402
-from tether.evolve.settings import EvolveError  # noqa: E402
-from tether.evolve.spectral import basis  # noqa: E402
-from tether.evolve.stepper import Evolver  # noqa: E402
+from tether import code_version, threads
+from tether.atomic import atomic_output
+from tether.evolve.files import read_record
+from tether.evolve.frame import Frame
+from tether.evolve.mechanics import grid_velocity, kernel_derivative
+from tether.evolve.scheme import ROS2
+from tether.evolve.settings import EvolveError
+from tether.evolve.spectral import basis
+from tether.evolve.stepper import Evolver
 
 STEPS = (7.5e-4, 1.5e-3, 3e-3, 6e-3, 1e-2, 3e-2, 1e-1)
 
@@ -149,6 +144,7 @@ def main(argv=None):
     p.add_argument("--out", required=True)
     p.add_argument("--kernel-derivative", action="store_true")
     a = p.parse_args(argv)
+    threads.limit(1)
     t_start = time.perf_counter()
     rec = read_record(a.evolve)
     st = rec.state

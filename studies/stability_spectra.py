@@ -15,34 +15,29 @@ modes are known in closed form) and the translation mode of every case.
 
 One core; the cost of each spectrum is recorded (``seconds``).
 """
-import os
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+import numpy as np
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+from scipy.optimize import curve_fit
 
-import numpy as np  # noqa: E402
-
-from scipy.optimize import curve_fit  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.analysis.spectra import (AGREEMENT, FIXED_POINT_MAX,  # noqa: E402
+from tether import code_version, threads
+from tether.analysis.measure import measure, profile_from_state
+from tether.analysis.spectra import (AGREEMENT, FIXED_POINT_MAX,
                                      eigen_sensitivity, grid_verdict, high_share,
                                      mode_extent, state_rows)
-from tether.atomic import atomic_output  # noqa: E402
-from tether.evolve import remesh, spectral  # noqa: E402
-from tether.evolve import stability as sb  # noqa: E402
-from tether.evolve.settings import EvolveSettings, EvolveState  # noqa: E402
-from tether.evolve.stepper import Evolver  # noqa: E402
-from tether.steady.files import read_state, write_state  # noqa: E402
-from tether.steady.solve import solve_state  # noqa: E402
-from tether.steady.state import SteadySettings  # noqa: E402
+from tether.atomic import atomic_output
+from tether.evolve import remesh, spectral
+from tether.evolve import stability as sb
+from tether.evolve.settings import EvolveSettings, EvolveState
+from tether.evolve.stepper import Evolver
+from tether.steady.files import read_state, write_state
+from tether.steady.solve import solve_state
+from tether.steady.state import SteadySettings
 
 COUNT = 8
 # (delta, bo, grid sizes, extra spectra at the first grid size); the time stepper's runs
@@ -560,6 +555,7 @@ def main(argv=None):
     p.add_argument("--summarize", action="store_true", help="compute nothing: summarize the "
                    "parts present (the missing ones are listed as not computed)")
     a = p.parse_args(argv)
+    threads.limit(1)
     out_path = Path(a.out)
     parts_dir = Path(a.parts) if a.parts else out_path.with_name(out_path.stem + "_parts")
     parts_dir.mkdir(parents=True, exist_ok=True)

@@ -21,24 +21,19 @@ jitter of U (the standard deviation of its second differences over the accepted 
 relative to |U|; changes of the step size contribute to it too) and of the shape-change
 rate (the same for its first differences, relative to its mean), wall seconds.
 """
-import os
+import argparse
+import json
+import sys
+import time
+from dataclasses import replace
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+import h5py
+import numpy as np
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
-
-import h5py  # noqa: E402
-import numpy as np  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.evolve.settings import EvolveError, EvolveSettings, EvolveState  # noqa: E402
-from tether.evolve.stepper import Evolver  # noqa: E402
+from tether import code_version, threads
+from tether.atomic import atomic_output
+from tether.evolve.settings import EvolveError, EvolveSettings, EvolveState
+from tether.evolve.stepper import Evolver
 
 VARIANTS = {"none": dict(deflate_every=0), "reflect": dict(deflate="reflect"),
             "stable": dict(deflate="stable"), "exact": dict(deflate="exact"),
@@ -90,6 +85,7 @@ def main(argv=None):
     ap.add_argument("--out", required=True)
     ap.add_argument("--windows", default="0.4:0.55,0.7:0.85")
     a = ap.parse_args(argv)
+    threads.limit(1)
     windows = [tuple(float(x) for x in w.split(":")) for w in a.windows.split(",")]
     rows = []
     with h5py.File(a.evolve, "r") as f:

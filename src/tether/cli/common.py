@@ -11,9 +11,6 @@ from pathlib import Path
 
 from .. import scene
 
-# numba and numpy are imported by the subcommands' run functions, not here: the BLAS
-# thread variables must be set (:func:`limit_blas_threads`) before numpy is first loaded
-
 
 class InputError(ValueError):
     """Bad user input: reported in one line with exit status 2."""
@@ -22,8 +19,11 @@ class InputError(ValueError):
 def _interval(low, high, low_open, high_open):
     lo = "(" if low_open else "["
     hi = ")" if high_open else "]"
-    fmt = (lambda v: "inf" if v == math.inf else f"{v:g}")
-    return f"{lo}{fmt(low)}, {fmt(high)}{hi}"
+    return f"{lo}{_bound(low)}, {_bound(high)}{hi}"
+
+
+def _bound(v):
+    return "inf" if v == math.inf else f"{v:g}"
 
 
 def real_in(name, low, high, low_open=False, high_open=False):
@@ -112,26 +112,12 @@ def check_output_path(option, path):
     os.unlink(probe)
 
 
-BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-
-
-def limit_blas_threads(threads):
-    """Bound the BLAS/LAPACK threads to ``threads`` before numpy is loaded.
-
-    Why: OpenBLAS spins its threads; two jobs with 2 BLAS threads each on 2 cores made the
-    evolve stage solve (n = 1056) 10x slower than with one thread each
-    (benchmarks/blas_threads.py, BENCHMARKS.md section 4d).  Variables already set by the
-    user are left alone.
-    """
+def set_threads(threads):
+    """--threads: numba's and the BLAS libraries' threads (:func:`tether.threads.limit`);
+    BLAS variables already set in the environment win (the libraries read them when
+    they loaded).  Called by the subcommands once the input is checked: tether.threads
+    loads numba and scipy, which ``tether --help`` does not need."""
     if threads is None:
         return
-    # (in-process callers that loaded numpy already keep their BLAS threads)
-    for name in BLAS_THREAD_VARIABLES:
-        os.environ.setdefault(name, str(threads))
-
-
-def set_threads(threads):
-    """numba's threads, bounded by the cores numba sees (numba is loaded here, late)."""
-    if threads is not None:
-        import numba
-        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    from ..threads import blas_set_by_environment, limit
+    limit(threads, blas=not blas_set_by_environment())

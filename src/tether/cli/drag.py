@@ -20,9 +20,8 @@ MAX_ASPECT_RATIO = 200.0
 #: with 5 or 6 nodes)
 PANELS_MAX, ORDER_MIN, ORDER_MAX = 128, 5, 32
 
-# The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
-# thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
-# and ``tether --help`` stays fast.
+# The solver modules are imported inside run(), not at the top, so that ``tether --help``
+# and the input checks stay fast.
 
 
 def add_parser(sub):

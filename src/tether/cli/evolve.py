@@ -53,9 +53,8 @@ SECONDS_MAX, STEPS_MAX = 1e9, 10 ** 9
 #: needs no numpy; tests/test_evolve_scheme.py checks they agree)
 SCHEME_NAMES, DEFAULT_SCHEME = ("ros2", "ros34pw2"), "ros2"
 
-# The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
-# thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
-# and ``tether --help`` stays fast.
+# The solver modules are imported inside run(), not at the top, so that ``tether --help``
+# and the input checks stay fast.
 
 
 def _times(text):

@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 
 from .. import __version__
-from .common import InputError
+from .common import InputError, set_threads
 
 # the repository's committed full run: the defaults of --table and --fit
 FULL_RUN = Path(__file__).resolve().parents[3] / "data" / "full"
@@ -78,7 +78,7 @@ def add_parser(sub):
                    help="lambda's fit (default: the repository's data/full/fit/lambda.json)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     # one BLAS thread: the family's triangulations are tiny, and OpenBLAS threads spinning
-    # on a shared machine made each one 10 times slower (main sets it before numpy loads)
+    # on a shared machine made each one 10 times slower (set in run, common.set_threads)
     p.set_defaults(func=run, threads=1)
     return p
 
@@ -160,6 +160,7 @@ def run(args):
                      else None)
               for option, (name, dim, _) in QUANTITIES.items()}
     states, entry, friction = load(args.table, args.fit, args.r2_definition)
+    set_threads(args.threads)
     try:
         res = infer_radius(inputs, states, entry, friction, route=args.route)
     except OutsideFamily as exc:

@@ -18,7 +18,7 @@ import sys
 
 from .. import __version__
 from . import drag, evolve, infer, stability, steady
-from .common import InputError, limit_blas_threads
+from .common import InputError
 
 
 def build_parser():
@@ -62,7 +62,6 @@ def main(argv=None):
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(attach_negative_numbers(argv))
-    limit_blas_threads(getattr(args, "threads", None))
     try:
         return args.func(args)
     except (InputError, ValueError) as exc:

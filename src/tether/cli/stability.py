@@ -37,8 +37,8 @@ GRID_MIN, GRID_MAX = 32, 4096
 #: --count in [1, 1000]: eigenvalues kept per spectrum
 COUNT_MAX = 1000
 
-# The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
-# thread variables from --threads before numpy is first loaded (tether.cli.steady).
+# The solver modules are imported inside run(), not at the top, so that ``tether --help``
+# and the input checks stay fast.
 
 
 def add_parser(sub):

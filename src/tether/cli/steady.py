@@ -27,9 +27,8 @@ TOL_MIN, TOL_MAX = 1e-16, 1e-3
 #: made on
 MAX_PANELS_MIN, MAX_PANELS_MAX = 12, 1000
 
-# The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
-# thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
-# and ``tether --help`` stays fast.
+# The solver modules are imported inside run(), not at the top, so that ``tether --help``
+# and the input checks stay fast.
 
 
 def add_parser(sub):
