@@ -7,18 +7,18 @@ number of unknowns and the median wall time of assembly + solve on ONE core (num
 BLAS threads set to 1, tether.threads).  Variants compared in the same run:
 graded panels with 16 or 8 nodes, and 16-node panels without pole grading.
 
-Usage: python benchmarks/bie_work_precision.py --out data/benchmarks/bie_work_precision.csv
+Usage: python benchmarks/bie_work_precision.py --out data/full/benchmarks/bie_work_precision.csv
 """
 import argparse
 import platform
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from tether import code_version, threads
+from tether.atomic import atomic_output
 from tether.bie.exact import ellipsoid_traction, spheroid_drag
 from tether.bie.rigid import rigid_traction
 from tether.surface.shapes import sphere, spheroid
@@ -79,15 +79,11 @@ def main(argv=None):
     args = ap.parse_args(argv)
     threads.limit(1)
     df = run(args.repeats, args.quick)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
-    with open(tmp, "w") as fh:
+    with atomic_output(args.out) as tmp, open(tmp, "w") as fh:
         fh.write(f"# tether {code_version()} on {platform.processor() or platform.machine()}, "
                  f"python {platform.python_version()}, one thread, median of "
                  f"{args.repeats}\n")
         df.to_csv(fh, index=False)
-    tmp.replace(out)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """The Fig. 1 run to t = 1 with the two time integrators, side by side on one machine.
 
-Usage: python benchmarks/fig1_schemes.py --out data/benchmarks/fig1_schemes.json
+Usage: python benchmarks/fig1_schemes.py --out data/full/benchmarks/fig1_schemes.json
            [--md OUT.md] [--pairs 1] [--workdir DIR] [--busy]
 
 The command of rule `evolve_fig1` (Delta = 0.97, Bo = 490 from the prolate spheroid,
@@ -27,6 +27,7 @@ import h5py
 import numpy as np
 
 from tether import code_version
+from tether.analysis.markdown import markdown_table
 from tether.atomic import atomic_output
 from tether.threads import environment
 
@@ -89,18 +90,17 @@ def markdown(res):
     s = res["summary"]
     lines = ["The Fig. 1 run (Delta = 0.97, Bo = 490, prolate start, tol 5e-6, filter order "
              "16) to t = 1 with each time integrator, in turn on one machine"
-             + (" with a busy process on the other core" if res["busy"] else "") + ".", "",
-             "| scheme | wall s | CPU s | steps | rejected | N (max) | U(1) | area drift | "
-             "volume drift | max div_s u |", "|---|---|---|---|---|---|---|---|---|---|"]
-    lines.insert(1, f"Load average (1, 5, 15 min) before: "
+             + (" with a busy process on the other core" if res["busy"] else "") + ".", ""]
+    lines.insert(1, "Load average (1, 5, 15 min) before: "
                  + ", ".join(f"{x:.1f}" for x in res["load_average_before"])
-                 + f"; after: " + ", ".join(f"{x:.1f}" for x in res["load_average_after"])
+                 + "; after: " + ", ".join(f"{x:.1f}" for x in res["load_average_after"])
                  + f" on {res['cores']} cores.")
-    for r in res["runs"]:
-        lines.append(f"| {r['scheme']} | {r['wall_seconds']:.0f} | {r['cpu_seconds']:.0f} | "
-                     f"{r['steps']} | {r['rejected']} | {r['max_n_grid']} | "
-                     f"{r['velocity']:.6f} | {r['area_drift']:.1e} | {r['volume_drift']:.1e} | "
-                     f"{r['max_divergence']:.0e} |")
+    keys = ("scheme", "wall_seconds", "cpu_seconds", "steps", "rejected", "max_n_grid",
+            "velocity", "area_drift", "volume_drift", "max_divergence")
+    lines += markdown_table(
+        ["scheme", "wall s", "CPU s", "steps", "rejected", "N (max)", "U(1)", "area drift",
+         "volume drift", "max div_s u"], [[r[k] for k in keys] for r in res["runs"]],
+        formats=[None, ".0f", ".0f", None, None, None, ".6f", ".1e", ".1e", ".0e"])
     lines += ["", f"Median wall time ratio ros2 / ros34pw2: "
               f"{s['wall_ratio_ros2_over_ros34pw2']:.2f}; U(1) differs by "
               f"{s['velocity_relative_difference']:.1e} (relative), r by "

@@ -20,6 +20,10 @@ import numpy as np
 import pandas as pd
 from scipy.signal import find_peaks
 
+from tether.analysis.markdown import finite, markdown_table
+from tether.analysis.tables import write_csv
+from tether.atomic import atomic_output
+
 
 def max_necks(f, relative_prominence=0.25):
     """Largest number of necks over the snapshots of a run: interior local minima of r(s)
@@ -114,18 +118,27 @@ def main(out_csv, out_md, table, evolve, *more):
                                     + (" (pearls)." if necks >= 2 else "."))
             rows.append(row)
     df = pd.DataFrame(rows)
-    df.to_csv(out_csv, index=False)
-    lines = ["| case | solver | Delta | Bo | converged | r | L/2r | residual | force balance | "
-             "area err | volume err | time [s] | note |", "|" + "---|" * 13]
-    for _, r in df.iterrows():
-        def g(v, f=".1e"):
-            return "-" if not np.isfinite(v) else format(v, f)
-        lines.append(f"| {r.case} | {r.solver} | {r.delta:g} | {r.bo:g} | "
-                     f"{'yes' if r.converged else 'NO'} | {g(r.tether_radius, '.4f')} | "
-                     f"{g(r.aspect_ratio, '.0f')} | {g(r.residual)} | "
-                     f"{g(r.force_balance_error)} | {g(r.area_rel_error)} | "
-                     f"{g(r.volume_rel_error)} | {g(r.seconds, '.0f')} | {r.note} |")
-    open(out_md, "w").write("\n".join(lines) + "\n")
+    write_csv(df, out_csv)
+    with atomic_output(out_md) as tmp:
+        tmp.write_text("\n".join(markdown(df)) + "\n")
+
+
+#: (title, column of the table, cell format) of the Markdown table
+COLUMNS = (("case", "case", None), ("solver", "solver", None), ("Delta", "delta", "g"),
+           ("Bo", "bo", "g"), ("converged", "converged", lambda ok: "yes" if ok else "NO"),
+           ("r", "tether_radius", finite(".4f")), ("L/2r", "aspect_ratio", finite(".0f")),
+           ("residual", "residual", finite(".1e")),
+           ("force balance", "force_balance_error", finite(".1e")),
+           ("area err", "area_rel_error", finite(".1e")),
+           ("volume err", "volume_rel_error", finite(".1e")),
+           ("time [s]", "seconds", finite(".0f")), ("note", "note", None))
+
+
+def markdown(df):
+    """The lines of the Markdown table of the hard cases ``df`` (one row each)."""
+    return markdown_table([c[0] for c in COLUMNS],
+                          df[[c[1] for c in COLUMNS]].itertuples(index=False),
+                          formats=[c[2] for c in COLUMNS])
 
 
 if __name__ == "__main__":

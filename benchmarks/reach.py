@@ -5,17 +5,17 @@ predictor, step halving on failure, growth after easy steps) and records every c
 state (measurements, iterations, residuals, time) and every failed attempt, as CSV.  Used
 to choose the sweep of the workflow (docs/sweep.md) and for the hard-case table.
 
-Usage: python benchmarks/reach.py --delta 0.93 --bo-max 600 --out data/reach/d0.93.csv
+Usage: python benchmarks/reach.py --delta 0.93 --bo-max 600 --out data/full/reach/d0.93.csv
 """
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import pandas as pd
 
 from tether import threads
 from tether.analysis.measure import measure, profile_from_state
+from tether.atomic import atomic_output
 from tether.steady.continuation import predict
 from tether.steady.solve import solve_state
 from tether.steady.state import ConvergenceError, ResolutionError, SteadySettings
@@ -78,13 +78,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     threads.limit(1)
     df, status = run(args.delta, args.bo_max, wall_limit=args.wall_limit)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    with open(tmp, "w") as fh:
+    with atomic_output(args.out) as tmp, open(tmp, "w") as fh:
         fh.write(f"# status: {status}\n")
         df.to_csv(fh, index=False)
-    tmp.replace(out)
     print(f"Delta {args.delta:g}: {status}", file=sys.stderr)
 
 

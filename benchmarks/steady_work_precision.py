@@ -8,20 +8,20 @@ tol 1e-10); errors are relative to them (absolute for tensions whose scale is O(
 Columns: state, mesh_tol, panels, nodes, seconds, outer_iterations, residual, and the
 relative error of every quantity.  Usage:
 
-    python benchmarks/steady_work_precision.py --out data/benchmarks/steady_work_precision.csv
+    python benchmarks/steady_work_precision.py --out data/full/benchmarks/steady_work_precision.csv
 """
 import argparse
 import platform
 import sys
 import time
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from tether import code_version, threads
 from tether.analysis.measure import measure, profile_from_state
+from tether.atomic import atomic_output
 from tether.steady.continuation import continuation
 from tether.steady.solve import solve_state
 from tether.steady.state import SteadySettings
@@ -86,14 +86,10 @@ def main(argv=None):
     threads.limit(1)
     cases = {k: v for k, v in CASES.items() if not args.quick or "304" in k}
     df = run(cases, args.repeats)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    with open(tmp, "w") as fh:
+    with atomic_output(args.out) as tmp, open(tmp, "w") as fh:
         fh.write(f"# tether {code_version()} on {platform.machine()}, one thread, median of "
                  f"{args.repeats}; reference: mesh_tol 1e-12, tol 1e-10 from the same seed\n")
         df.to_csv(fh, index=False)
-    tmp.replace(out)
 
 
 if __name__ == "__main__":

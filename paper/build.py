@@ -16,6 +16,7 @@ import h5py
 import pandas as pd
 
 from tether.analysis.infer import alternatives_table, loo_table, percent
+from tether.analysis.markdown import markdown_table
 from tether.analysis.spectra import spectrum_summary
 from tether.atomic import atomic_output
 
@@ -43,15 +44,15 @@ def lambda_table(fit):
     keys = list(fit["fits"]["all"])
     chosen = f"{fit['definitions']['length']}|{fit['definitions']['daughter_radius']}"
     n_all, n_paper = (fit["samples"][s]["n"] for s in ("all", "paper_range"))
-    rows = ["| length L | daughter radius R2 | lambda, all states "
-            f"({n_all}) | lambda, paper's range ({n_paper}) |", "|---|---|---|---|"]
+    rows = []
     for key in keys:
         length, daughter = key.split("|")
         mark = "**" if key == chosen else ""
-        rows.append(f"| {mark}{LABELS[length]}{mark} | {mark}{LABELS[daughter]}{mark} | "
-                    f"{_interval(fit['fits']['all'][key])} | "
-                    f"{_interval(fit['fits']['paper_range'][key])} |")
-    return rows
+        rows.append((f"{mark}{LABELS[length]}{mark}", f"{mark}{LABELS[daughter]}{mark}",
+                     _interval(fit["fits"]["all"][key]),
+                     _interval(fit["fits"]["paper_range"][key])))
+    return markdown_table(["length L", "daughter radius R2", f"lambda, all states ({n_all})",
+                           f"lambda, paper's range ({n_paper})"], rows)
 
 
 def stability_sentence(path, delta, bo):
@@ -222,42 +223,48 @@ def main(out, fit_json, table, bie, steady_wp, evolve, evolve_wp, stability=None
         *inference_section(inference),
         "## Numbers against the paper",
         "",
-        "| claim of the paper | this reproduction | source |",
-        "|---|---|---|",
-        f"| friction prefactor lambda = {fit['paper_lambda']} (fit through the origin, 83 "
-        f"states) | {fit['lambda']:.3f} [{fit['ci_low']:.3f}, {fit['ci_high']:.3f}] "
-        f"({fit['n_states']} states; model length, rear-pole R2); definitions move it over "
-        f"[{fit['sensitivity_range'][0]:.3f}, {fit['sensitivity_range'][1]:.3f}] | "
-        "`fit/lambda.json` |",
-        f"| junction tension gamma ~ kappa/(2 r^2) | 2 r^2 gamma_j in [{bal.min():.3f}, "
-        f"{bal.max():.3f}] | `tables/stationary.csv` |",
-        f"| daughter tension gamma2 ~ -1/(2 R2^2) | 2 R2^2 gamma2 (rear pole, curvature "
-        f"radius) in [{g2.min():.2f}, {g2.max():.2f}]; negative in "
-        f"{int((tet.daughter_tension < 0).sum())} of {len(tet)} states, positive for the "
-        "longest tethers | `tables/stationary.csv` |",
-        f"| area and volume kept to 1e-5, div_s u to 1e-8 (3D BEM) | stationary: area "
-        f"{st.area_rel_error.max():.0e}, volume {st.volume_rel_error.max():.0e} (from the node "
-        f"positions), force balance {st.force_balance_error.max():.0e}; time-dependent run: "
-        f"area drift {ev['area_drift']:.1e}, volume {ev['volume_drift']:.1e}, max div_s u "
-        f"{ev['max_surface_divergence']:.0e} at the grid nodes where it is imposed "
-        f"({ev['max_surface_divergence_gl']:.0e} between them: a resolution measure) | "
-        "`tables/stationary.csv`, `evolve/fig1.h5` |",
-        f"| (time stepping accuracy) | second order: error at T = {ewp_tol.t_end.iloc[0]:g} "
-        f"from {ewp_tol.shape_error.max():.0e} to {ewp_tol.shape_error.min():.0e} (shape, "
-        f"R0) as the tolerance goes from {ewp_tol.tol.max():.0e} to {ewp_tol.tol.min():.0e} "
-        f"({ewp_tol.steps.min()} to {ewp_tol.steps.max()} steps); spectral in the grid: "
-        f"{ewp_res.shape_error.max():.0e} at N = {ewp_res.N.min()} to "
-        f"{ewp_res.shape_error.min():.0e} at N = {ewp_res.N.max()}"
-        + (f"; the third-order ROS34PW2 at the same tolerances: "
-           f"{ewp_tol3.shape_error.max():.0e} to {ewp_tol3.shape_error.min():.0e} in "
-           f"{ewp_tol3.steps.min()} to {ewp_tol3.steps.max()} steps" if len(ewp_tol3) else "")
-        + " | `benchmarks/evolve_work_precision.csv` |",
-        f"| (cost) | a stationary state from its neighbour in {wp304.seconds:.1f} s (one core) "
-        f"at (0.93, 304) with U, r, L to "
-        f"{max(wp304.err_velocity, wp304.err_tether_radius, wp304.err_tether_length):.0e}; "
-        f"rigid-spheroid drag to {_err(b10.drag_rel_error.iloc[0])} at AR 10 in "
-        f"{b10.seconds.iloc[0]:.3f} s and {_err(b200.drag_rel_error.iloc[0])} at AR 200 in "
-        f"{b200.seconds.iloc[0]:.3f} s | `benchmarks/*_work_precision.csv`, BENCHMARKS.md |",
+        *markdown_table(["claim of the paper", "this reproduction", "source"], [
+            (f"friction prefactor lambda = {fit['paper_lambda']} (fit through the origin, 83 "
+             "states)",
+             f"{fit['lambda']:.3f} [{fit['ci_low']:.3f}, {fit['ci_high']:.3f}] "
+             f"({fit['n_states']} states; model length, rear-pole R2); definitions move it "
+             f"over [{fit['sensitivity_range'][0]:.3f}, {fit['sensitivity_range'][1]:.3f}]",
+             "`fit/lambda.json`"),
+            ("junction tension gamma ~ kappa/(2 r^2)",
+             f"2 r^2 gamma_j in [{bal.min():.3f}, {bal.max():.3f}]", "`tables/stationary.csv`"),
+            ("daughter tension gamma2 ~ -1/(2 R2^2)",
+             f"2 R2^2 gamma2 (rear pole, curvature radius) in [{g2.min():.2f}, "
+             f"{g2.max():.2f}]; negative in {int((tet.daughter_tension < 0).sum())} of "
+             f"{len(tet)} states, positive for the longest tethers", "`tables/stationary.csv`"),
+            ("area and volume kept to 1e-5, div_s u to 1e-8 (3D BEM)",
+             f"stationary: area {st.area_rel_error.max():.0e}, volume "
+             f"{st.volume_rel_error.max():.0e} (from the node positions), force balance "
+             f"{st.force_balance_error.max():.0e}; time-dependent run: area drift "
+             f"{ev['area_drift']:.1e}, volume {ev['volume_drift']:.1e}, max div_s u "
+             f"{ev['max_surface_divergence']:.0e} at the grid nodes where it is imposed "
+             f"({ev['max_surface_divergence_gl']:.0e} between them: a resolution measure)",
+             "`tables/stationary.csv`, `evolve/fig1.h5`"),
+            ("(time stepping accuracy)",
+             f"second order: error at T = {ewp_tol.t_end.iloc[0]:g} from "
+             f"{ewp_tol.shape_error.max():.0e} to {ewp_tol.shape_error.min():.0e} (shape, R0) "
+             f"as the tolerance goes from {ewp_tol.tol.max():.0e} to {ewp_tol.tol.min():.0e} "
+             f"({ewp_tol.steps.min()} to {ewp_tol.steps.max()} steps); spectral in the grid: "
+             f"{ewp_res.shape_error.max():.0e} at N = {ewp_res.N.min()} to "
+             f"{ewp_res.shape_error.min():.0e} at N = {ewp_res.N.max()}"
+             + (f"; the third-order ROS34PW2 at the same tolerances: "
+                f"{ewp_tol3.shape_error.max():.0e} to {ewp_tol3.shape_error.min():.0e} in "
+                f"{ewp_tol3.steps.min()} to {ewp_tol3.steps.max()} steps"
+                if len(ewp_tol3) else ""),
+             "`benchmarks/evolve_work_precision.csv`"),
+            ("(cost)",
+             f"a stationary state from its neighbour in {wp304.seconds:.1f} s (one core) at "
+             f"(0.93, 304) with U, r, L to "
+             f"{max(wp304.err_velocity, wp304.err_tether_radius, wp304.err_tether_length):.0e}"
+             f"; rigid-spheroid drag to {_err(b10.drag_rel_error.iloc[0])} at AR 10 in "
+             f"{b10.seconds.iloc[0]:.3f} s and {_err(b200.drag_rel_error.iloc[0])} at AR 200 "
+             f"in {b200.seconds.iloc[0]:.3f} s",
+             "`benchmarks/*_work_precision.csv`, BENCHMARKS.md"),
+        ]),
         "",
     ]
     with atomic_output(out) as tmp:

@@ -34,6 +34,7 @@ import sys
 import numpy as np
 
 from tether import code_version
+from tether.analysis.markdown import markdown_table
 from tether.analysis.relaxation import e_folding_time
 from tether.atomic import atomic_output
 from tether.evolve.files import read_record
@@ -107,13 +108,12 @@ def compare(evolve_path, steady_path):
 
 def markdown(res):
     lines = [f"Long-time limit of `{res['evolve_file']}` against `{res['steady_file']}` "
-             f"(Delta = {res['delta']:g}, Bo = {res['bo']:g}).", "",
-             "| quantity | time-dependent | stationary solver | relative difference | target | met |",
-             "|---|---|---|---|---|---|"]
-    for r in res["rows"]:
-        lines.append(f"| {r['quantity']} | {r['evolve']:.8g} | {r['steady']:.8g} | "
-                     f"{r['relative_difference']:.1e} | {r['target']:g} | "
-                     f"{'yes' if r['met'] else 'NO'} |")
+             f"(Delta = {res['delta']:g}, Bo = {res['bo']:g}).", ""]
+    keys = ("quantity", "evolve", "steady", "relative_difference", "target", "met")
+    lines += markdown_table(
+        ["quantity", "time-dependent", "stationary solver", "relative difference", "target",
+         "met"], [[r[k] for k in keys] for r in res["rows"]],
+        formats=[None, ".8g", ".8g", ".1e", "g", lambda met: "yes" if met else "NO"])
     lines += ["", f"Run: stationary = {res['stationary']}, t = {res['final_time']:.4g}, "
               f"{res['steps']:,} steps, {res['evolve_wall_seconds']:.0f} s; area drift "
               f"{res['area_drift']:.1e}, volume drift {res['volume_drift']:.1e}, max div_s u "

@@ -47,6 +47,7 @@ from scipy.spatial import Delaunay, QhullError
 
 from ..atomic import atomic_output
 from . import fit
+from .markdown import markdown_table
 
 #: SI constants: Boltzmann's (exact since 2019), standard gravity
 BOLTZMANN = 1.380649e-23
@@ -286,7 +287,9 @@ class Family:
                     hits.append(pa[i] + w * (pb[i] - pa[i]))
         if not hits:
             return None
-        to_raw = (lambda s: float(np.exp(s * self.scale[i] + self.mean[i])))
+
+        def to_raw(s):
+            return float(np.exp(s * self.scale[i] + self.mean[i]))
         return to_raw(min(hits)), to_raw(max(hits))
 
     def range(self, axis):
@@ -709,18 +712,19 @@ def loo_table(loo):
     """Markdown rows: the accuracy and interval coverage of each route (a leave-one-out
     summary of :func:`leave_one_out`)."""
     m = loo["methods"]
-    rows = ["| route | states | median abs. error | 90th percentile | max | mean | "
-            f"{percent(loo['meta']['level'])} interval covers | median half-width |",
-            "|---|---|---|---|---|---|---|---|"]
+    nan = float("nan")
+    rows = []
     for key, label in ROUTE_LABELS.items():
         r = m[key]
-        if not r["n"]:
-            continue
-        rows.append(f"| {label} | {r['n']} | {percent(r['median_abs'])} | "
-                    f"{percent(r['p90_abs'])} | {percent(r['max_abs'])} | "
-                    f"{r['mean'] * 100:+.2g} % | {r.get('coverage', float('nan')):.2f} | "
-                    f"{percent(r.get('median_half_width', float('nan')))} |")
-    return rows
+        if r["n"]:
+            rows.append((label, r["n"], r["median_abs"], r["p90_abs"], r["max_abs"],
+                         f"{r['mean'] * 100:+.2g} %", r.get("coverage", nan),
+                         r.get("median_half_width", nan)))
+    return markdown_table(["route", "states", "median abs. error", "90th percentile", "max",
+                           "mean", f"{percent(loo['meta']['level'])} interval covers",
+                           "median half-width"], rows,
+                          formats=[None, None, percent, percent, percent, None, ".2f",
+                                   percent])
 
 
 def alternatives_table(loo):
@@ -730,13 +734,13 @@ def alternatives_table(loo):
     alt = [(k, v) for k, v in m.items() if ":" in k and v["n"]]
     alt.append((chosen, m["family"]))
     alt.sort(key=lambda kv: kv[1]["median_abs"])
-    rows = ["| target (coordinates): interpolant | states | median abs. error | "
-            "90th percentile | max |", "|---|---|---|---|---|"]
+    rows = []
     for k, v in alt:
         mark = "**" if k == chosen else ""
-        rows.append(f"| {mark}{k}{mark} | {v['n']} | {percent(v['median_abs'])} | "
-                    f"{percent(v['p90_abs'])} | {percent(v['max_abs'])} |")
-    return rows
+        rows.append((f"{mark}{k}{mark}", v["n"], v["median_abs"], v["p90_abs"], v["max_abs"]))
+    return markdown_table(["target (coordinates): interpolant", "states", "median abs. error",
+                           "90th percentile", "max"], rows,
+                          formats=[None, None, percent, percent, percent])
 
 
 def groups_table(r0s=(5e-6, 10e-6, 20e-6, 40e-6), bos=(100.0, 300.0, 1000.0),
@@ -744,15 +748,12 @@ def groups_table(r0s=(5e-6, 10e-6, 20e-6, 40e-6), bos=(100.0, 300.0, 1000.0),
                  eta=WATER_VISCOSITY_20C):
     """Markdown rows: the units and the density difference of a few Bond numbers, by R0
     (kappa, eta: the command line's defaults)."""
-    rows = ["| R0 | velocity unit kappa / (eta R0^2) | time unit eta R0^3 / kappa | "
-            + " | ".join(f"drho at Bo = {b:g}" for b in bos) + " |",
-            "|---|---|---|" + "---|" * len(bos)]
-    for r0 in r0s:
-        rows.append(f"| {r0 * 1e6:g} um | {velocity_unit(kappa, eta, r0) * 1e6:.3g} um/s | "
-                    f"{time_unit(kappa, eta, r0):.3g} s | "
-                    + " | ".join(_density(density_difference(b, r0, kappa))
-                                 for b in bos) + " |")
-    return rows
+    rows = [(f"{r0 * 1e6:g} um", f"{velocity_unit(kappa, eta, r0) * 1e6:.3g} um/s",
+             f"{time_unit(kappa, eta, r0):.3g} s",
+             *(_density(density_difference(b, r0, kappa)) for b in bos)) for r0 in r0s]
+    return markdown_table(["R0", "velocity unit kappa / (eta R0^2)",
+                           "time unit eta R0^3 / kappa",
+                           *(f"drho at Bo = {b:g}" for b in bos)], rows)
 
 
 # ------------------------------------------------------------------ relaxation times
@@ -771,7 +772,8 @@ def relaxation_times(long_time, rest_status, spectra):
              f"not stationary (abs(U / U_steady - 1) = {gap:.2g} at its end)")
     out = [dict(case=lt, what="from the prolate shape to stationary (the run's test: "
                 "co-moving velocity <= 1e-6 abs(U), shape-change rate <= 1e-3)",
-                value=long_time["final_time"], source="benchmarks/long_time_comparison.json: final_time")]
+                value=long_time["final_time"],
+                source="benchmarks/long_time_comparison.json: final_time")]
     if measured:
         out.append(dict(case=lt, what="e-folding time of abs(U / U_steady - 1) on the final "
                         "approach", value=measured["tau"],
@@ -794,13 +796,13 @@ def relaxation_table(long_time, rest_status, spectra, fig1_case, r0s=(5e-6, 10e-
     vesicles of radius ``r0s`` (kappa, eta: the command line's defaults), and its source."""
     rows = relaxation_times(long_time, rest_status, spectra)
     units = [time_unit(kappa, eta, r0) for r0 in r0s]
-    lines = ["| (Delta, Bo) | time | in eta R0^3 / kappa | "
-             + " | ".join(f"R0 = {r0 * 1e6:g} um" for r0 in r0s) + " |",
-             "|---|---|---|" + "---|" * len(r0s)]
+    cells = []
     for row in rows:
         case = fig1_case if row["case"] == "fig1" else row["case"]
-        lines.append(f"| ({case[0]:g}, {case[1]:g}) | {row['what']} | {row['value']:.3g} | "
-                     + " | ".join(_seconds(row["value"] * u) for u in units) + " |")
+        cells.append((f"({case[0]:g}, {case[1]:g})", row["what"], f"{row['value']:.3g}",
+                      *(_seconds(row["value"] * u) for u in units)))
+    lines = markdown_table(["(Delta, Bo)", "time", "in eta R0^3 / kappa",
+                            *(f"R0 = {r0 * 1e6:g} um" for r0 in r0s)], cells)
     lines += ["", "Read from data/full/: " + "; ".join(
         f"`{r['source'].split(': ')[0]}` ({r['source'].split(': ')[1]})" for r in rows) + "."]
     return lines
