@@ -1,6 +1,6 @@
 """Dense solves with 1 or 2 BLAS threads, alone and beside a busy process (why jobs use 1).
 
-Usage: python benchmarks/blas_threads.py --out data/benchmarks/blas_threads.csv
+Usage: python benchmarks/blas_threads.py --out data/full/benchmarks/blas_threads.csv
 
 For n = 352 (the evolve tension system at N = 352) and n = 1056 (its stage system), the
 median of 7 solves of a random n x n system is timed in a fresh interpreter with

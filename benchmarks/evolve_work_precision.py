@@ -18,7 +18,7 @@ arclength, after both are centred on their centroids; R0), and the conservation 
 of the run itself (area and volume drift, relative).  Columns: sweep, scheme, tol, N,
 steps, rejected, seconds, and the errors.  Usage:
 
-    python benchmarks/evolve_work_precision.py --out data/benchmarks/evolve_work_precision.csv
+    python benchmarks/evolve_work_precision.py --out data/full/benchmarks/evolve_work_precision.csv
 """
 import argparse
 import platform

@@ -1,6 +1,7 @@
 """The cost of one velocity of the kernel derivative: vector products against the matrix S_g.
 
-Usage: python benchmarks/kernel_derivative_cost.py --out data/full/benchmarks/kernel_derivative_cost.csv
+Usage: python benchmarks/kernel_derivative_cost.py
+           --out data/full/benchmarks/kernel_derivative_cost.csv
 
 :func:`tether.evolve.mechanics.kernel_derivative` needs one grid velocity S_g(X) Df per
 direction (N directions for a stability spectrum in the normal gauge, 2N for the full

@@ -19,7 +19,7 @@ plt.rcParams.update({"font.size": 9, "axes.linewidth": 0.8, "savefig.bbox": "tig
 
 
 # how each measurement definition of the tether force balance is written on a figure
-# (tether.fit.LENGTHS and DAUGHTERS; docs/measurements.md)
+# (tether.analysis.fit.LENGTHS and DAUGHTERS; docs/measurements.md)
 LENGTH_LABELS = {
     "tether_length_model": "model: $(z_{max}-z_{min}) - 2R - 2R_2$",
     "tether_length": "neck to flare (axial)",

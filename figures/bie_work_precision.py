@@ -1,6 +1,7 @@
 """Work-precision plot of the boundary-integral core from its benchmark CSV.
 
-Usage: python figures/bie_work_precision.py data/benchmarks/bie_work_precision.csv OUT.pdf OUT.png
+Usage: python figures/bie_work_precision.py data/full/benchmarks/bie_work_precision.csv
+           OUT.pdf OUT.png
 Left: relative drag error against median wall time (one core); right: max relative
 traction error against unknowns.  One colour per aspect ratio, one marker per variant.
 """

@@ -1,7 +1,7 @@
 """Continuation in Bo at fixed Delta: tether radius r, tether length L and settling velocity
 U/Bo against Bo (the family is continuous: no jump), from the reach study's CSV files.
 
-Usage: python figures/continuation_reach.py OUT.pdf OUT.png data/reach/d<Delta>.csv ...
+Usage: python figures/continuation_reach.py OUT.pdf OUT.png data/full/reach/d<Delta>.csv ...
 Failed continuation attempts are marked with crosses at the Bo they aimed for; the title
 of each column says how the continuation ended (status line of the CSV).
 """

@@ -1,6 +1,7 @@
 """Work-precision plot of the time stepper from its benchmark CSV.
 
-Usage: python figures/evolve_work_precision.py data/benchmarks/evolve_work_precision.csv OUT.pdf OUT.png
+Usage: python figures/evolve_work_precision.py
+           data/full/benchmarks/evolve_work_precision.csv OUT.pdf OUT.png
 Left: errors at T (velocity, shape, centroid) against the number of accepted steps as the
 local error tolerance varies (adaptive grid; steps are the machine-independent cost, the
 wall times are in the CSV and BENCHMARKS.md), for ROS2 (filled) and ROS34PW2 (open), with

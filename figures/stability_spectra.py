@@ -2,7 +2,8 @@
 every grid size (and the remeshing gauge where computed), with the leading mode's normal
 displacement drawn on the shape, from the stability study's JSON.
 
-Usage: python figures/stability_spectra.py data/full/benchmarks/stability_spectra.json OUT.pdf OUT.png
+Usage: python figures/stability_spectra.py data/full/benchmarks/stability_spectra.json
+           OUT.pdf OUT.png
 Both axes are linear within 1 and logarithmic beyond (symlog): the slow modes
 (|lambda| ~ 0.1) and the fast ones (~100) on one axis.  Dashed: -1/tau of the relaxation
 measured in the time-dependent runs.

@@ -1,6 +1,7 @@
 """Work-precision plot of the stationary solver from its benchmark CSV.
 
-Usage: python figures/steady_work_precision.py data/benchmarks/steady_work_precision.csv OUT.pdf OUT.png
+Usage: python figures/steady_work_precision.py
+           data/full/benchmarks/steady_work_precision.csv OUT.pdf OUT.png
 One panel per test state: the largest relative error over U, r, L, R2 and the tensions
 (against the finest run, mesh_tol 1e-12) and the independent residual, against the
 collocation nodes, as the panel tolerance mesh_tol goes from 1e-5 to 1e-10; each point is

@@ -1,7 +1,7 @@
 """Would an exact Jacobian let the Fig. 1 run take long steps on its slow drift?
 
-Usage: python studies/exact_jacobian_probe.py --evolve data/evolve/fig1_continued.h5
-           --out data/benchmarks/exact_jacobian_probe.json
+Usage: python studies/exact_jacobian_probe.py --evolve data/full/evolve/fig1_continued.h5
+           --out data/full/benchmarks/exact_jacobian_probe.json
 
 The state is the final one of --evolve (Delta = 0.97, Bo = 490, t = 2).  X = [r; z] are
 the grid values, V(X) the grid velocity with the tension solved (tether.evolve.frame.Frame).
@@ -22,8 +22,8 @@ Measured and written to OUT.json (a line per item on stderr):
 
 1. Translation invariance: V does not change when the shape is shifted along z, so
    max |M e_z| should vanish for each Jacobian M (e_z: the uniform shift of every node).
-2. The eigenvalues with the largest real part of W, J_ex and the banded ones, and where the eigenvector
-   peaks (r, z of the node, share of the normal component).  A positive eigenvalue lam
+2. The eigenvalues with the largest real part of W, J_ex and the banded ones, and where the
+   eigenvector peaks (r, z of the node, share of the normal component).  A positive eigenvalue lam
    makes the stage matrix I - g h M singular at h = 1 / (g lam).
 3. ROS2 trial steps (tether.evolve.scheme, the dense M in place of the saddle-point stage
    solve, velocities taken in the frame moving with the initial U) for M = W and
@@ -185,7 +185,10 @@ class Probe:
         N, fr, X0 = self.N, self.frame, self.X0
         self.evaluations = 0
         t0 = time.perf_counter()
-        precondition = (lambda v: fr.stage_solve(h, v))
+
+        def precondition(v):
+            return fr.stage_solve(h, v)
+
         X = X0 + h * self.velocity(X0)
         history = []
         for _ in range(newton):

@@ -1,7 +1,7 @@
 """Why the Fig. 1 run at t = 1 is not the stationary state: the numbers of docs/dynamics.md.
 
-Usage: python studies/fig1_diagnosis.py --evolve data/evolve/fig1.h5
-           --steady data/states/d0.97/bo490.h5 [--continued RUN.h5] --out OUT.json
+Usage: python studies/fig1_diagnosis.py --evolve data/full/evolve/fig1.h5
+           --steady data/full/states/d0.97/bo490.h5 [--continued RUN.h5] --out OUT.json
 
 1. Resolution of the dynamic state's velocity: its co-moving velocity max |u - U e_z| / |U|
    and relative shape-change rate max |sigma| kappa_max (tether.evolve.stepper) with the shape

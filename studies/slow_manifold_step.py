@@ -1,7 +1,7 @@
 """What limits the time step on the slow manifold of the Fig. 1 run (docs/dynamics.md).
 
-Usage: python studies/slow_manifold_step.py --evolve data/evolve/fig1_continued.h5
-           --out data/benchmarks/slow_manifold_step.json [--kernel-derivative]
+Usage: python studies/slow_manifold_step.py --evolve data/full/evolve/fig1_continued.h5
+           --out data/full/benchmarks/slow_manifold_step.json [--kernel-derivative]
 
 From the final state of --evolve (Delta = 0.97, Bo = 490, t = 2: the slow drift toward the
 stationary state, where the run takes steps of ~1.5e-3 for 5 minutes per time unit):

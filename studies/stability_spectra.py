@@ -1,8 +1,8 @@
 """Leading eigenvalues of the linearised evolution about stationary states, at two or three
 grid sizes each, against the relaxation measured in the time-dependent runs.
 
-Usage: python studies/stability_spectra.py --states DIR --out data/full/benchmarks/stability_spectra.json
-           [--parts DIR] [--only DELTA:BO:N ...]
+Usage: python studies/stability_spectra.py --states DIR
+           --out data/full/benchmarks/stability_spectra.json [--parts DIR] [--only DELTA:BO:N ...]
 
 DIR holds the ``tether steady`` states as ``d{delta}/bo{bo}.h5`` (the workflow's layout).
 Every (case, N) is computed by :func:`tether.evolve.stability.stationary_stability` in the normal
@@ -151,9 +151,9 @@ ADJOINT_COUNT = 4
 
 def filter_check(states, delta, bo, N, steps, order):
     """Leading rates log(mu)/h of the time stepper's linearised step at the state: mu the
-    eigenvalues of G = P_c [F] D_R C(h J), P_c the re-centring, C(hJ) = (I - hJ/2)^-1 (I + hJ/2) the exact flow
-    over one step to O(h^3), D_R the remeshing's derivative, F the spectral filter
-    exp(-36 (k/N)^order) on r and z (linear) -- with and without F."""
+    eigenvalues of G = P_c [F] D_R C(h J), P_c the re-centring, C(hJ) = (I - hJ/2)^-1
+    (I + hJ/2) the exact flow over one step to O(h^3), D_R the remeshing's derivative, F the
+    spectral filter exp(-36 (k/N)^order) on r and z (linear) -- with and without F."""
     t0 = time.perf_counter()
     path = state_path(states, delta, bo)
     st = read_state(path)
@@ -501,7 +501,8 @@ def write_markdown(path, out):
                   "cosine spectrum) of the mode zeta and of the functional w that measures its "
                   "amplitude, and where each peaks (arclength fraction from the front pole):", "",
                   "| Delta | Bo | N | eigenvalue | condition | mode: node-to-node share | "
-                  "w: node-to-node share | mode peak | w peak |", "|---|---|---|---|---|---|---|---|---|"]
+                  "w: node-to-node share | mode peak | w peak |",
+                  "|---|---|---|---|---|---|---|---|---|"]
         for name, res in out["adjoint"].items():
             for m in res["modes"]:
                 lam = m["eigenvalue"]

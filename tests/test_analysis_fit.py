@@ -1,4 +1,4 @@
-"""tether.fit: the friction prefactor lambda on synthetic tables whose answer is known."""
+"""tether.analysis.fit: the friction prefactor lambda on synthetic tables whose answer is known."""
 import json
 
 import numpy as np

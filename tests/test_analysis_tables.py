@@ -1,4 +1,5 @@
-"""tether.tables and tether.runtime: one row per state file, provenance kept apart."""
+"""tether.analysis.tables and tether.analysis.runtime: one row per state file, provenance kept
+apart."""
 import h5py
 import numpy as np
 import pandas as pd
@@ -46,7 +47,8 @@ def test_runtime_table_joins_benchmark_records(tmp_path):
     fake_state(p, 0.93, 304)
     bench = tmp_path / "runtime"
     bench.mkdir()
-    (bench / "d0.93_bo304.tsv").write_text("s\th:m:s\tmax_rss\tcpu_time\n2.5\t0:00:02\t300.0\t2.1\n")
+    (bench / "d0.93_bo304.tsv").write_text("s\th:m:s\tmax_rss\tcpu_time\n"
+                                           "2.5\t0:00:02\t300.0\t2.1\n")
     out = tmp_path / "runtime.csv"
     assert runtime.main([str(out), str(bench), str(p)]) == 0
     row = pd.read_csv(out).iloc[0]

@@ -1,4 +1,5 @@
-"""The ROS2 and ROS34PW2 schemes and the step-size control of the time stepper, on scalar problems."""
+"""The ROS2 and ROS34PW2 schemes and the step-size control of the time stepper, on scalar
+problems."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,5 @@
-"""HDF5 files of stationary states (tether.steady.files): exact round trip, layout, atomic writes."""
+"""HDF5 files of stationary states (tether.steady.files): exact round trip, layout, atomic
+writes."""
 import json
 
 import h5py

@@ -104,7 +104,8 @@ def test_force_balance_and_independent_residual(bo100):
     assert info["force_balance_error"] < 1e-10
     V = st.meridian().volume()
     assert abs(st.velocity - (-100.0 * V / st.drag)) < 1e-10 * abs(st.velocity)
-    # single layer applied to Df rebuilt by tether.surface.membrane gives U e_z on S: measured 3.3e-9
+    # single layer applied to Df rebuilt by tether.surface.membrane gives U e_z on S:
+    # measured 3.3e-9
     assert info["residual"] < 1e-7
     assert info["area_rel_error"] < 1e-12 and info["volume_rel_error"] < 1e-12
     assert info["outer_iterations"] == len(info["history"])

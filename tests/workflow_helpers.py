@@ -49,7 +49,7 @@ def snakemake(cwd, *args, wait=True, timeout=1800):
 
 def science_hashes(run_dir):
     """{path relative to the run directory: SHA-256} of the science outputs; state files
-    by their content less provenance (tether.io.science_digest)."""
+    by their content less provenance (tether.steady.files.science_digest)."""
     run_dir = Path(run_dir)
     out = {}
     for pattern in SCIENCE:
@@ -89,7 +89,7 @@ def incomplete_outputs(run_dir):
             ok = _complete(p)
         except FileNotFoundError:       # replaced or removed between listing and reading
             continue
-        except Exception as exc:        # noqa: BLE001 - any failure to read is the finding
+        except Exception as exc:        # any failure to read is the finding
             ok = False
             p = f"{p} ({exc})"
         if not ok:

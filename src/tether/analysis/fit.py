@@ -19,7 +19,8 @@ is fitted for every pair of a length definition (``LENGTHS``) and a daughter rad
 ``lambda`` uses ``CHOSEN``: the model's own length, L = (z_max - z_min) - 2 R - 2 R2,
 with R2 the curvature radius at the daughter's rear pole (docs/lambda.md says why).
 
-Usage: python -m tether.analysis.fit TABLE.csv OUT.json OUT.tex [--min-aspect A] [--boot N] [--seed S]
+Usage: python -m tether.analysis.fit TABLE.csv OUT.json OUT.tex [--min-aspect A] [--boot N]
+           [--seed S]
 """
 import argparse
 import json

@@ -1,11 +1,12 @@
 """Cost table of the stationary jobs from Snakemake's ``benchmark:`` records.
 
 Usage: python -m tether.analysis.runtime OUT.csv BENCHMARK_DIR STATE.h5 [STATE.h5 ...]
-For each state file data/states/d<delta>/bo<bo>.h5 the record BENCHMARK_DIR/d<delta>_bo<bo>.tsv
-(wall seconds, max RSS, CPU time; they include Python start-up and the numba cache load)
-is joined with the solver's own timings stored in the HDF5 file (continuation_seconds,
-continuation_steps, n_nodes, outer_iterations, the boundary-integral and Newton seconds of
-the last step) and the code version that computed the state.
+For each state file data/<run>/states/d<delta>/bo<bo>.h5 the record
+BENCHMARK_DIR/d<delta>_bo<bo>.tsv (wall seconds, max RSS, CPU time; they include Python
+start-up and the numba cache load) is joined with the solver's own timings stored in the
+HDF5 file (continuation_seconds, continuation_steps, n_nodes, outer_iterations, the
+boundary-integral and Newton seconds of the last step) and the code version that computed
+the state.
 """
 import sys
 from pathlib import Path

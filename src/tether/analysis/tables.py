@@ -3,9 +3,9 @@
 Usage: python -m tether.analysis.tables OUT.csv STATE.h5 [STATE.h5 ...]
 Columns: every scalar root attribute of the files (delta, bo, velocity, tether_radius, ...,
 the alternative measurements, residuals) plus ``file``, except the timings and the code
-version (``tether.steady.files.PROVENANCE_ATTRS``): those change from run to run and go to the runtime table
-(tether.analysis.runtime), so that two runs of one configuration write the same bytes here.  Rows
-are sorted by (delta, bo).  Written atomically.
+version (``tether.steady.files.PROVENANCE_ATTRS``): those change from run to run and go to
+the runtime table (tether.analysis.runtime), so that two runs of one configuration write the
+same bytes here.  Rows are sorted by (delta, bo).  Written atomically.
 """
 import sys
 

@@ -6,7 +6,7 @@ With the complementary parameter ``m1 = 1 - m`` (0 < m1 <= 1), the Cephes minima
     K(m) = P_K(m1) - ln(m1) Q_K(m1),        E(m) = P_E(m1) - ln(m1) m1 Q_E(m1),
 
 accurate to about 3e-16 relative on the whole of [0, 1) (tested against mpmath in
-``tests/test_ellip.py``). The split is what the boundary-integral quadrature needs: the
+``tests/test_bie_ellip.py``). The split is what the boundary-integral quadrature needs: the
 coefficient of ln(m1) is smooth, so the logarithmic singularity of the Stokes ring kernel
 (m -> 1 when a source ring meets the target point) can be integrated analytically
 (product integration) while the rest is integrated by Gauss-Legendre quadrature.

@@ -85,8 +85,8 @@ def add_parser(subparsers):
     p.add_argument("--resume", action="store_true",
                    help="continue from OUT.partial (a checkpoint of the same run)")
     p.add_argument("--snapshots", type=_times, default=None,
-                   help="comma-separated snapshot times in [0, 1e6] (default: 11 evenly spaced with "
-                   "--t-end, else 0 and 1e-3 * 2^(k/2))")
+                   help="comma-separated snapshot times in [0, 1e6] (default: 11 evenly "
+                   "spaced with --t-end, else 0 and 1e-3 * 2^(k/2))")
     p.add_argument("--tol", type=real_in("--tol", TOL_MIN, TOL_MAX), default=1e-6,
                    help="local error tolerance: normal displacement per step in R0, in "
                    f"[{TOL_MIN:g}, {TOL_MAX:g}] (default 1e-6)")
@@ -105,8 +105,9 @@ def add_parser(subparsers):
                    default=640, help=f"refuse shapes needing a larger grid, in [{GRID_MIN}, "
                    f"{GRID_MAX}] (default 640)")
     p.add_argument("--dt-max", type=real_in("--dt-max", 0.0, 1.0, low_open=True),
-                   default=None, help="cap on the time step, in (0, 1] (default none); the Rosenbrock-W steps grow "
-                   "unstable near a thin tether's rear pole beyond ~5e-4 at Bo ~ 500")
+                   default=None, help="cap on the time step, in (0, 1] (default none); the "
+                   "Rosenbrock-W steps grow unstable near a thin tether's rear pole beyond "
+                   "~5e-4 at Bo ~ 500")
     p.add_argument("--filter-order", type=int_in("--filter-order", 0, FILTER_ORDER_MAX),
                    default=36,
                    help="order p of the exponential filter exp(-36 (k/N)^p) applied to r, z "

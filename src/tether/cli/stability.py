@@ -17,9 +17,9 @@ Layout of ``/stability/N<N>``: datasets ``eigenvalues`` (K, 2: real, imaginary p
 real part first), ``eigenvectors_re``/``eigenvectors_im`` (N, K: normal displacement at the
 grid nodes), ``grid_r``, ``grid_z``; with ``--full`` also ``full_eigenvalues`` (K, 2),
 ``full_normal_share`` (K), ``frozen_eigenvalues`` (K, 2), ``frozen_normal_problem`` (K, 2).
-Attributes: ``N``, ``gauge``, ``velocity`` (U on this grid), ``comoving`` (max |u - U e_z| / |U|: how
-far the state is from a fixed point of this grid's equations), ``leading`` (largest real
-part), ``stable`` (leading < 0), ``relaxation_time`` (-1/leading if stable, else NaN),
+Attributes: ``N``, ``gauge``, ``velocity`` (U on this grid), ``comoving`` (max |u - U e_z| /
+|U|: how far the state is from a fixed point of this grid's equations), ``leading`` (largest
+real part), ``stable`` (leading < 0), ``relaxation_time`` (-1/leading if stable, else NaN),
 ``translation_eigenvalue`` (re, im), ``translation_overlap``, ``constraints_removed``,
 ``seconds``, ``version``; with ``--full`` ``tangential_defect``.
 

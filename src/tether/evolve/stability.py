@@ -1,7 +1,7 @@
 r"""Linear stability of a stationary state on the time stepper's discretisation.
 
 The time stepper (:mod:`tether.evolve`) moves the grid values X = [r; z] of the Fourier
-meridian (:mod:`tether.evolve_spectral`) with the grid velocity V(X) of the single layer,
+meridian (:mod:`tether.evolve.spectral`) with the grid velocity V(X) of the single layer,
 the tension solved so that div_s V = 0 at the nodes.  A stationary state translates
 rigidly: V(X*) = U* e_z.  In the frame moving with U* the perturbation dX obeys
 
@@ -60,7 +60,7 @@ import scipy.linalg
 from ..steady.files import read_state
 from . import mechanics, remesh, spectral
 from .frame import Frame, gl_weights
-from .mechanics import divergence_shape_derivative  # noqa: F401 (part of this module's API)
+from .mechanics import divergence_shape_derivative
 from .initial import initial_state
 from .settings import EvolveSettings
 
@@ -72,7 +72,6 @@ class StabilityError(ValueError):
 # ---------------------------------------------------------------------------- pieces
 def normal_derivative(B, r, z):
     """(dn_r/dX, dn_z/dX), each (N, 2N): dn = ((r_th dz_th - z_th dr_th) / g^2) tau."""
-    N = B.N
     r1, z1 = B.Ds[1] @ r, B.Dc[1] @ z
     g = np.sqrt(r1 * r1 + z1 * z1)
     rot = np.hstack([-(z1 / g ** 2)[:, None] * B.Ds[1], (r1 / g ** 2)[:, None] * B.Dc[1]])
