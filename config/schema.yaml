@@ -13,11 +13,34 @@ properties:
     type: object
     properties:
       # the accepted ranges of the matching `tether steady` options (tether.cli.steady)
-      order: {type: integer, minimum: 6, maximum: 32}
-      mesh_tol: {type: number, minimum: 1.0e-16, maximum: 1.0e-3}
-      tol: {type: number, minimum: 1.0e-16, maximum: 1.0e-3}
-      max_panels: {type: integer, minimum: 12, maximum: 1000}
-      bo_step: {type: number, exclusiveMinimum: 0, maximum: 5000}
+      order:
+        description: Gauss-Legendre nodes per panel (`--order`)
+        type: integer
+        minimum: 6
+        maximum: 32
+      mesh_tol:
+        description: panel refinement tolerance on the Legendre tails of psi, H and gamma
+          (`--mesh-tol`)
+        type: number
+        minimum: 1.0e-16
+        maximum: 1.0e-3
+      tol:
+        description: outer-iteration tolerance on the relative change of traction and state
+          (`--tol`)
+        type: number
+        minimum: 1.0e-16
+        maximum: 1.0e-3
+      max_panels:
+        description: a job stops with an error rather than use more panels (`--max-panels`)
+        type: integer
+        minimum: 12
+        maximum: 1000
+      bo_step:
+        description: first continuation step in Bo inside a job from its seed, halved on
+          failure (`--bo-step`)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 5000
     required: [order, mesh_tol, tol, max_panels, bo_step]
     additionalProperties: false
   chains:
@@ -27,94 +50,246 @@ properties:
     items:
       type: object
       properties:
-        delta: {$ref: "#/definitions/positive"}
+        delta:
+          description: excess area Delta of the chain (area 4 pi + Delta at volume 4 pi / 3)
+          $ref: "#/definitions/positive"
         bo:
+          description: Bond numbers of the chain, strictly increasing; each state is
+            continued from the previous one, the first from the Bo = 0 Helfrich shape
           type: array
           minItems: 1
           items: {type: number, minimum: 0}
       required: [delta, bo]
       additionalProperties: false
   fig1:
+    description: the time-dependent run of Fig. 1, `tether evolve` from the prolate
+      spheroid (rules/dynamics.smk)
     type: object
     properties:
-      enabled: {type: boolean}
-      delta: {$ref: "#/definitions/positive"}
-      bo: {type: number, minimum: 0}
-      t_end: {type: [number, "null"]}
-      tol: {$ref: "#/definitions/positive"}
-      dt_max: {$ref: "#/definitions/positive"}
-      filter_order: {type: integer, minimum: 0}
-      scheme: {enum: [ros2, ros34pw2]}
-      snapshots: {type: array, items: {type: number, minimum: 0}}
-      continued_t_end: {$ref: "#/definitions/positive"}
-      rest_wall: {$ref: "#/definitions/positive"}
-      rest_max_grid: {type: integer, minimum: 16, maximum: 4096}
+      enabled:
+        description: compute it; false leaves Fig. 1, the run and the write-up out of the
+          default target
+        type: boolean
+      delta:
+        description: excess area of the run; with enabled, (delta, bo) must be a state of the
+          chains (the stationary state it is compared with)
+        $ref: "#/definitions/positive"
+      bo:
+        description: Bond number of the run
+        type: number
+        minimum: 0
+      t_end:
+        description: end time (`--t-end`); null runs until both stationarity tests hold
+        type: [number, "null"]
+      tol:
+        description: local error tolerance, normal displacement per step in R0 (`--tol`;
+          default 5e-6)
+        $ref: "#/definitions/positive"
+      dt_max:
+        description: cap on the time step (`--dt-max`; default none)
+        $ref: "#/definitions/positive"
+      filter_order:
+        description: order p of the filter exp(-36 (k/N)^p) on r and z after each remeshing
+          (`--filter-order`; default the command's, 36)
+        type: integer
+        minimum: 0
+      scheme:
+        description: time integrator (`--scheme`; default the command's, ros2)
+        enum: [ros2, ros34pw2]
+      snapshots:
+        description: times of the shapes stored in the run file (`--snapshots`)
+        type: array
+        items: {type: number, minimum: 0}
+      continued_t_end:
+        description: target studies, rule evolve_fig1_continued - how long the run is
+          continued from its final state (default 1)
+        $ref: "#/definitions/positive"
+      rest_wall:
+        description: rule evolve_fig1_rest - wall seconds each invocation of the resumable
+          run toward rest adds (default 3000)
+        $ref: "#/definitions/positive"
+      rest_max_grid:
+        description: rule evolve_fig1_rest - largest Fourier grid of the run toward rest
+          (`--max-grid`; default 2048)
+        type: integer
+        minimum: 16
+        maximum: 4096
     required: [enabled, delta, bo]
   fig2:
+    description: the stationary shapes of Fig. 2, at one excess area as Bo grows
     type: object
     properties:
-      delta: {$ref: "#/definitions/positive"}
-      bo: {type: array, items: {type: number, minimum: 0}, minItems: 1}
+      delta:
+        description: excess area of the shapes
+        $ref: "#/definitions/positive"
+      bo:
+        description: Bond numbers of the shapes; each (delta, bo) must be a state of the chains
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 1
     required: [delta, bo]
   fig3:
+    description: the profiles r(z) and tension gamma(z) of Fig. 3
     type: object
     properties:
       top:
+        description: the upper panel, one state; it must be a state of the chains
         type: object
         properties:
-          delta: {$ref: "#/definitions/positive"}
-          bo: {type: number, minimum: 0}
+          delta:
+            description: its excess area
+            $ref: "#/definitions/positive"
+          bo:
+            description: its Bond number
+            type: number
+            minimum: 0
         required: [delta, bo]
       bottom:
+        description: the lower panel, several excess areas at one Bond number; every
+          (delta, bo) must be a state of the chains
         type: object
         properties:
-          bo: {type: number, minimum: 0}
-          delta: {type: array, items: {$ref: "#/definitions/positive"}, minItems: 1}
+          bo:
+            description: the Bond number
+            type: number
+            minimum: 0
+          delta:
+            description: the excess areas
+            type: array
+            items: {$ref: "#/definitions/positive"}
+            minItems: 1
         required: [bo, delta]
     required: [top, bottom]
   fit:
+    description: the fit of the friction prefactor lambda (rule fit_lambda, docs/lambda.md)
+      and the inference's leave-one-out (rule infer_loo)
     type: object
     properties:
-      min_aspect_ratio: {type: number, minimum: 0}
-      bootstrap: {type: integer, minimum: 10}
-      lambda_tolerance: {$ref: "#/definitions/positive"}
-      full_run_tolerance: {$ref: "#/definitions/positive"}
+      min_aspect_ratio:
+        description: states whose tether has L/(2r) below this are left out of the fit
+          (`--min-aspect`)
+        type: number
+        minimum: 0
+      bootstrap:
+        description: bootstrap resamplings of lambda's interval, in the fit and in each
+          leave-one-out refit (`--boot`)
+        type: integer
+        minimum: 10
+      lambda_tolerance:
+        description: CI only (tests/test_pipeline.py) - the run's lambda must lie within
+          this of the paper's 0.684
+        $ref: "#/definitions/positive"
+      full_run_tolerance:
+        description: CI only (tests/test_pipeline.py) - the run's lambda must lie within
+          this of the full run's (data/full/fit/lambda.json)
+        $ref: "#/definitions/positive"
     required: [min_aspect_ratio, bootstrap]
   benchmarks:
+    description: the work-precision studies and hard cases of the target `benchmarks`
+      (rules/benchmarks.smk) and the long-time comparison of the target `studies`
     type: object
     properties:
       bie:
+        description: drag error against time of the rigid spheroids
+          (benchmarks/bie_work_precision.py)
         type: object
         properties:
-          repeats: {type: integer, minimum: 1}
-          quick: {type: boolean}
+          repeats:
+            description: timed repetitions of each solve; the median is recorded
+              (`--repeats`)
+            type: integer
+            minimum: 1
+          quick:
+            description: the four coarsest resolutions only (`--quick`)
+            type: boolean
         required: [repeats, quick]
         additionalProperties: false
       reach:
+        description: continuation in Bo from 0 at fixed excess area, until a target, a stall
+          or a wall-time limit (benchmarks/reach.py; default none)
         type: object
         properties:
-          deltas: {type: array, items: {$ref: "#/definitions/positive"}}
-          bo_max: {$ref: "#/definitions/positive"}
-          wall_limit: {$ref: "#/definitions/positive"}
+          deltas:
+            description: the excess areas, one continuation each
+            type: array
+            items: {$ref: "#/definitions/positive"}
+          bo_max:
+            description: the Bond number each continuation aims at (`--bo-max`)
+            $ref: "#/definitions/positive"
+          wall_limit:
+            description: seconds after which a continuation stops, reported as such
+              (`--wall-limit`)
+            $ref: "#/definitions/positive"
         required: [deltas, bo_max, wall_limit]
       evolve_hard:
+        description: time-dependent hard cases from the prolate spheroid, outcome recorded
+          (benchmarks/evolve_hard.py; default none)
         type: object
         properties:
-          max_wall: {$ref: "#/definitions/positive"}
-          tol: {$ref: "#/definitions/positive"}
-          filter_order: {type: integer, minimum: 0}
-          max_grid: {type: integer, minimum: 64}
+          max_wall:
+            description: wall seconds per run; a run stopped by this cap is reported as
+              capped (`--max-wall`)
+            $ref: "#/definitions/positive"
+          tol:
+            description: local error tolerance per step in R0 (`--tol`)
+            $ref: "#/definitions/positive"
+          filter_order:
+            description: order of the spectral filter (`--filter-order`)
+            type: integer
+            minimum: 0
+          max_grid:
+            description: largest Fourier grid (`--max-grid`)
+            type: integer
+            minimum: 64
           cases:
+            description: the runs, one per entry
             type: array
             items:
               type: object
               properties:
-                delta: {$ref: "#/definitions/positive"}
-                bo: {type: number, minimum: 0}
-                t_end: {$ref: "#/definitions/positive"}
+                delta:
+                  description: excess area
+                  $ref: "#/definitions/positive"
+                bo:
+                  description: Bond number
+                  type: number
+                  minimum: 0
+                t_end:
+                  description: end time (`--t-end`)
+                  $ref: "#/definitions/positive"
               required: [delta, bo, t_end]
               additionalProperties: false
         required: [max_wall, tol, filter_order, max_grid, cases]
         additionalProperties: false
+      long_time:
+        description: target studies - one run from the prolate spheroid until stationary,
+          compared with `tether steady` (rules evolve_long_time, long_time_comparison);
+          (delta, bo) must be a state of the chains; default none
+        type: object
+        properties:
+          delta:
+            description: excess area
+            $ref: "#/definitions/positive"
+          bo:
+            description: Bond number
+            type: number
+            minimum: 0
+          tol:
+            description: local error tolerance per step in R0 (`--tol`)
+            $ref: "#/definitions/positive"
+          filter_order:
+            description: order of the spectral filter (`--filter-order`)
+            type: integer
+            minimum: 0
+          max_grid:
+            description: largest Fourier grid (`--max-grid`)
+            type: integer
+            minimum: 16
+            maximum: 4096
+          max_wall:
+            description: wall seconds; a run stopped by this cap is written resumable
+              (complete = False) and reported as not stationary (`--max-wall`)
+            $ref: "#/definitions/positive"
+        required: [delta, bo, tol, filter_order, max_grid, max_wall]
     required: [bie]
 required: [run, steady, chains, fig1, fig2, fig3, fit, benchmarks]
