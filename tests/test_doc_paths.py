@@ -171,7 +171,9 @@ def test_every_tether_name_resolves():
     pages = [(page, text) for page, text in documents() if page.suffix == ".md"]
     tracked = subprocess.run(["git", "ls-files", "*.py"], cwd=ROOT, capture_output=True,
                              text=True, check=True).stdout.split()
-    sources = [(ROOT / name, (ROOT / name).read_text()) for name in tracked]
+    # this file plants wrong names on purpose (test_a_wrong_name_is_reported)
+    sources = [(ROOT / name, (ROOT / name).read_text()) for name in tracked
+               if ROOT / name != Path(__file__).resolve()]
     bad = missing_names(pages + sources)
     assert not bad, "tether.* names that do not exist:\n" + "\n".join(bad)
 
