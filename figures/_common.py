@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from tether.atomic import atomic_output
+from tether.steady.files import check_state_file
 
 # files only, never a window: pyplot switches to the Agg canvas (no figure exists yet)
 matplotlib.use("Agg")
@@ -32,7 +33,9 @@ DAUGHTER_LABELS = {"daughter_radius_pole": "$R_2$: rear-pole curvature",
 
 
 def read_profile(path):
-    """(attrs, s, r, z, tension) of a ``tether steady`` HDF5 file."""
+    """(attrs, s, r, z, tension) of a ``tether steady`` HDF5 file (StateFileError, naming
+    the file, if it is damaged or of another format)."""
+    check_state_file(path)
     with h5py.File(path, "r") as f:
         attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
         return attrs, f["s"][()], f["r"][()], f["z"][()], f["tension"][()]

@@ -9,8 +9,8 @@ rule infer_loo:
         table=f"{OUT}/tables/stationary.csv",
         fit=f"{OUT}/fit/lambda.json",
     output:
-        csv=f"{OUT}/tables/inference_loo.csv",
-        json=f"{OUT}/fit/inference_loo.json",
+        csv=committed(f"{OUT}/tables/inference_loo.csv"),
+        json=committed(f"{OUT}/fit/inference_loo.json"),
     params:
         boot=config["fit"]["bootstrap"],
     log:
@@ -31,8 +31,8 @@ rule fig_inference_loo:
         csv=f"{OUT}/tables/inference_loo.csv",
         json=f"{OUT}/fit/inference_loo.json",
     output:
-        pdf=f"{OUT}/figures/inference_loo.pdf",
-        png=f"{OUT}/figures/inference_loo.png",
+        pdf=committed(f"{OUT}/figures/inference_loo.pdf"),
+        png=committed(f"{OUT}/figures/inference_loo.png"),
     log:
         f"{LOGS}/fig_inference_loo.log",
     conda:
