@@ -19,8 +19,8 @@ if os.environ.get("PYTEST_XDIST_WORKER"):
                   "NUMBA_NUM_THREADS"):
         os.environ.setdefault(_name, "1")
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import numpy as np
+import pytest
 
 # files whose tests take the longest (measured with --durations: BENCHMARKS.md,
 # "The test suite"), longest first; every other test keeps its place after them
