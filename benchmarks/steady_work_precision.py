@@ -8,28 +8,23 @@ tol 1e-10); errors are relative to them (absolute for tensions whose scale is O(
 Columns: state, mesh_tol, panels, nodes, seconds, outer_iterations, residual, and the
 relative error of every quantity.  Usage:
 
-    python benchmarks/steady_work_precision.py --out data/benchmarks/steady_work_precision.csv
+    python benchmarks/steady_work_precision.py --out data/full/benchmarks/steady_work_precision.csv
 """
-import os
+import argparse
+import platform
+import sys
+import time
+from dataclasses import replace
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
+import pandas as pd
 
-import argparse  # noqa: E402
-import platform  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.steady.continuation import continuation  # noqa: E402
-from tether.steady.solve import solve_state  # noqa: E402
-from tether.steady.state import SteadySettings  # noqa: E402
+from tether import code_version, threads
+from tether.analysis.measure import measure, profile_from_state
+from tether.atomic import atomic_output
+from tether.steady.continuation import continuation
+from tether.steady.solve import solve_state
+from tether.steady.state import SteadySettings
 
 CASES = {"pear (0.93, 59)": (0.93, 59.0, 10.0),
          "tether (0.93, 304)": (0.93, 304.0, 10.0),
@@ -88,16 +83,13 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="only the (0.93, 304) case")
     args = ap.parse_args(argv)
+    threads.limit(1)
     cases = {k: v for k, v in CASES.items() if not args.quick or "304" in k}
     df = run(cases, args.repeats)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    with open(tmp, "w") as fh:
+    with atomic_output(args.out) as tmp, open(tmp, "w") as fh:
         fh.write(f"# tether {code_version()} on {platform.machine()}, one thread, median of "
                  f"{args.repeats}; reference: mesh_tol 1e-12, tol 1e-10 from the same seed\n")
         df.to_csv(fh, index=False)
-    tmp.replace(out)
 
 
 if __name__ == "__main__":

@@ -4,22 +4,23 @@ Figure scripts read cached files only (HDF5 states, CSV tables, JSON fits); they
 a simulation.  Shapes are drawn to scale (equal axes), the front (settling direction, -z)
 at the bottom.
 """
+import h5py
 import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
+from tether.atomic import atomic_output
+from tether.steady.files import check_state_file
+
+# files only, never a window: pyplot switches to the Agg canvas (no figure exists yet)
 matplotlib.use("Agg")
-import h5py  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from tether.atomic import atomic_output  # noqa: E402
-from tether.steady.files import check_state_file  # noqa: E402
 
 plt.rcParams.update({"font.size": 9, "axes.linewidth": 0.8, "savefig.bbox": "tight",
                      "figure.dpi": 110})
 
 
 # how each measurement definition of the tether force balance is written on a figure
-# (tether.fit.LENGTHS and DAUGHTERS; docs/measurements.md)
+# (tether.analysis.fit.LENGTHS and DAUGHTERS; docs/measurements.md)
 LENGTH_LABELS = {
     "tether_length_model": "model: $(z_{max}-z_{min}) - 2R - 2R_2$",
     "tether_length": "neck to flare (axial)",

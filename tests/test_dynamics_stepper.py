@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from helpers import observed_order
-from tether import scene
 from tether.dynamics import handover
 from tether.dynamics.stepper import PanelSettings, PanelStepper
 from tether.evolve.initial import initial_state

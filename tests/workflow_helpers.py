@@ -70,7 +70,7 @@ def incomplete_outputs(run_dir):
             ok = _complete(p)
         except FileNotFoundError:       # replaced or removed between listing and reading
             continue
-        except Exception as exc:        # noqa: BLE001 - any failure to read is the finding
+        except Exception as exc:        # any failure to read is the finding
             ok = False
             p = f"{p} ({exc})"
         if not ok:

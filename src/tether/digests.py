@@ -4,8 +4,9 @@ same, byte for byte.
 Usage: python -m tether.digests OUT.json RUN_DIR FILE [FILE ...]
 
 One entry per file, keyed by its path relative to RUN_DIR: a ``tether steady`` state or a
-``tether evolve`` run (either discretisation) by its content less its provenance (timings, code version:
-:func:`tether.steady.files.science_digest`, :func:`tether.evolve.files.science_digest`),
+``tether evolve`` run (either discretisation) by its content less its provenance
+(timings, code version: :func:`tether.steady.files.science_digest`,
+:func:`tether.evolve.files.science_digest`, :func:`tether.dynamics.files.science_digest`),
 any other file by the SHA-256 of its bytes.  The JSON is sorted and written atomically, so
 the same outputs give the same file; the workflow's rule ``science_digests`` writes
 ``data/<run>/digests.json``, and the committed one of a run is the reference a new run is

@@ -3,11 +3,11 @@
 Usage: python -m tether.analysis.tables OUT.csv STATE.h5 [STATE.h5 ...]
 Columns: every scalar root attribute of the files (delta, bo, velocity, tether_radius, ...,
 the alternative measurements, residuals) plus ``file``, except the timings and the code
-version (``tether.steady.files.PROVENANCE_ATTRS``): those change from run to run and go to the runtime table
-(tether.analysis.runtime), so that two runs of one configuration write the same bytes here.  Rows
-are sorted by (delta, bo).  Written atomically.  A state file that is damaged or of another
-format (tether.steady.files.state_problem) stops it with exit status 2 and one line naming
-the file, before anything is written.
+version (``tether.steady.files.PROVENANCE_ATTRS``): those change from run to run and go to
+the runtime table (tether.analysis.runtime), so that two runs of one configuration write the
+same bytes here.  Rows are sorted by (delta, bo).  Written atomically.  A state file that is
+damaged or of another format (tether.steady.files.state_problem) stops it with exit status 2
+and one line naming the file, before anything is written.
 """
 import sys
 

@@ -65,9 +65,8 @@ DT_MAX_GRID, DT_MAX_PANELS, DT_MAX_DEFAULT = 1.0, 1e6, 1e4
 #: single layer of 64,000 unknowns)
 MESH_TOL_MIN, MESH_TOL_MAX, MAX_PANELS = 1e-13, 1e-4, 2000
 
-# The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
-# thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
-# and ``tether --help`` stays fast.
+# The solver modules are imported inside run(), not at the top, so that ``tether --help``
+# and the input checks stay fast.
 
 
 def _times(text):
@@ -108,8 +107,8 @@ def add_parser(subparsers):
     p.add_argument("--resume", action="store_true",
                    help="continue from OUT.partial (a checkpoint of the same run)")
     p.add_argument("--snapshots", type=_times, default=None,
-                   help="comma-separated snapshot times in [0, 1e6] (default: 11 evenly spaced with "
-                   "--t-end, else 0 and 1e-3 * 2^(k/2))")
+                   help="comma-separated snapshot times in [0, 1e6] (default: 11 evenly "
+                   "spaced with --t-end, else 0 and 1e-3 * 2^(k/2))")
     p.add_argument("--tol", type=real_in("--tol", TOL_MIN, TOL_MAX), default=1e-6,
                    help="local error tolerance: normal displacement per step in R0, in "
                    f"[{TOL_MIN:g}, {TOL_MAX:g}] (default 1e-6)")

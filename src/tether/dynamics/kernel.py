@@ -16,7 +16,7 @@ from ..bie.rigid import deflated_single_layer, deflation
 from ..bie.single_layer import single_layer_matrix, single_layer_panel_columns, \
     single_layer_rows
 from . import equations as eq
-from .step import GEOMETRIC_COMPONENTS, geometric_columns, layout, meridian_of
+from .step import GEOMETRIC_COMPONENTS, layout, meridian_of
 
 def _deflation_term(mer, t):
     """The rank-one part of the deflated single layer applied to t."""

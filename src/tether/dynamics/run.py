@@ -55,7 +55,6 @@ def new_record(delta, bond, initial, t_end, settings, t0=0.0, snapshot_times=Non
 def run(record, stepper, progress=None, checkpoint=None, checkpoint_seconds=60.0,
         max_wall=np.inf, max_steps=10 ** 9):
     """Advance ``record`` with ``stepper`` to t_end (or stationarity, or a cap)."""
-    s = record.settings
     t0 = time.perf_counter() - record.wall_seconds
     last_ck = last_print = time.perf_counter()
     times = record.snapshot_times

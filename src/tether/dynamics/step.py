@@ -11,9 +11,10 @@ gives that velocity from the new node positions and the history at the same sigm
 
 x = (r, z) in the frame of the front pole (z = 0 there).  The membrane velocity is
 u = U e_z + w with w = w_n n + (F / r) tau, its traction t = U t_rig + T(X) w by the
-deflated first-kind solve of the current shape (:class:`tether.bie.rigid.ResistanceOperator`), and the residual is
-the collocation residual of :func:`tether.dynamics.equations.rhs` with the 13 boundary
-conditions.  As h -> infinity the step equations become the stationary ones.
+deflated first-kind solve of the current shape
+(:class:`tether.bie.rigid.ResistanceOperator`), and the residual is the collocation
+residual of :func:`tether.dynamics.equations.rhs` with the 13 boundary conditions.  As
+h -> infinity the step equations become the stationary ones.
 
 Newton-Krylov on the exact Jacobian: its products take the local parts analytically and the
 single layer's dependence on the shape by a difference of one assembly
@@ -37,13 +38,12 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .. import scene
 from ..bie.rigid import ResistanceOperator, deflated_single_layer
-from ..steady.collocation import Layout, collocation_jacobian, collocation_residual, \
+from ..steady.collocation import Layout, collocation_residual, \
     integration_matrix
 from ..bie.quadrature import gauss_legendre
 from ..steady.state import admissible, state_scale

@@ -7,10 +7,10 @@ by Newton.  The BDF order starts at 1 and rises by one per accepted step to
 L-stable, orders 3-5 stable on the negative real axis and in a sector around it
 (A(alpha)-stable, alpha = 86, 73, 51 degrees), which is where the relaxation of a vesicle
 lies, and the high order is what lets the steps grow on the slow drainage toward rest,
-where the local error of order k falls as h^(k+1) / tau^(k+1).  The local error is estimated from the difference between the new
-solution and the polynomial predictor through the previous levels
-(:func:`tether.dynamics.bdf.local_error_factor`), in the normal displacement at the nodes,
-and controls the next step with the exponent -1/(k+1).
+where the local error of order k falls as h^(k+1) / tau^(k+1).  The local error is
+estimated from the difference between the new solution and the polynomial predictor
+through the previous levels (:func:`tether.dynamics.bdf.local_error_factor`), in the
+normal displacement at the nodes, and controls the next step with the exponent -1/(k+1).
 
 Each accepted level keeps its own mesh; the history at the nodes of the current mesh is
 their panel interpolant at the same sigma.  After every accepted step the mesh is adapted
@@ -26,7 +26,7 @@ continuum).  Stationarity: co-moving velocity <= ``stat_tol`` max(|U|, 1) and sh
 rate <= ``stat_rate`` on ``stat_steps`` consecutive levels.
 """
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
