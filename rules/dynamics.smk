@@ -73,7 +73,8 @@ rule fig1_rest_status:
         formation=f"{OUT}/evolve/fig1.h5",
         steady=state(FIG1["delta"], FIG1["bo"]),
     output:
-        committed(f"{OUT}/evolve/fig1_rest_status.json"),
+        json=committed(f"{OUT}/evolve/fig1_rest_status.json"),
+        md=committed(f"{OUT}/evolve/fig1_rest_status.md"),
     params:
         # the stability study's committed result (target stability), read if present
         spectrum=f"--spectrum {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
@@ -82,5 +83,5 @@ rule fig1_rest_status:
     conda:
         ENV
     shell:
-        "python -m tether.analysis.rest {input.run} {input.steady} {output} "
-        "--formation {input.formation} {params.spectrum} 2> {log}"
+        "python -m tether.analysis.rest {input.run} {input.steady} {output.json} "
+        "--markdown {output.md} --formation {input.formation} {params.spectrum} 2> {log}"

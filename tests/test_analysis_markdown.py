@@ -46,3 +46,17 @@ def test_a_pipe_cannot_split_a_cell():
 def test_a_ragged_table_is_refused(header, rows, formats, word):
     with pytest.raises(ValueError, match=word.replace("[", r"\[").replace("]", r"\]")):
         markdown_table(header, rows, formats)
+
+
+def test_include_blocks_are_rewritten_from_their_files(tmp_path):
+    from tether.analysis.markdown import include_files, included
+    (tmp_path / "gen.md").write_text("| a |\n|---|\n| 1 |\n")
+    page = ("intro\n<!-- include gen.md -->\nstale\n<!-- end of the included file -->\n"
+            "outro\n")
+    new = include_files(page, tmp_path)
+    assert new == ("intro\n<!-- include gen.md -->\n| a |\n|---|\n| 1 |\n"
+                   "<!-- end of the included file -->\noutro\n")
+    assert included(new) == [("gen.md", "| a |\n|---|\n| 1 |\n")]
+    assert include_files(new, tmp_path) == new
+    with pytest.raises(FileNotFoundError):
+        include_files(page.replace("gen.md", "missing.md"), tmp_path)

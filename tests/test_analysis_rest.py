@@ -47,3 +47,19 @@ def test_overlap_compares_the_velocity_at_the_other_runs_end():
     assert out["relative_difference"] == pytest.approx(1e-6, rel=1e-3)
     assert out["max_relative_difference"] == pytest.approx(1e-6, rel=1e-3)
     assert out["steps_to_time"] == 20
+
+
+def test_the_page_says_where_the_run_ended_and_what_it_met():
+    h = history()
+    status = dict(delta=0.97, bo=490.0, final_time=500.0, stationary=True, steps=88,
+                  rejected_steps=2, comoving=1e-9, shape_rate=1e-6, area_drift=1e-12,
+                  volume_drift=2e-12, stationarity=dict(stat_tol=3e-9, stat_rate=3e-6,
+                                                        stat_steps=3, tol=5e-6),
+                  end_state=rest.end_state({k: 1.0 for k in rest.TARGETS},
+                                           {k: 1.0 for k in rest.TARGETS}),
+                  closing_in=rest.closing_in(h, -90.0, tau=50.0), steps_taken=rest.steps(h))
+    page = rest.markdown(status)
+    assert "the stationarity test fired" in page
+    assert "| U | 1 | 1 | 0.0e+00 | 1e-05 | yes |" in page
+    assert "e-folding time of abs(U / U_steady - 1) 50, the slowest mode's -1/lambda 50" in page
+    assert f"after t = 20, {int(np.sum(h['time'] > 20))} steps" in page

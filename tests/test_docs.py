@@ -81,3 +81,17 @@ def test_benchmarks_quote_the_test_suite_record():
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert f"{values['pytest_cpu_seconds']} CPU-seconds from a fresh clone" in readme
     assert f"its wall time there, {values['pytest_seconds']} s," in readme
+
+
+def test_every_included_generated_file_is_quoted_as_it_is():
+    """The include blocks of the hand-written pages (tether.analysis.markdown) hold their
+    files' text: rewrite them with python -m tether.analysis.markdown PAGE."""
+    from tether.analysis.markdown import include_files, included
+
+    pages = [ROOT / "README.md", ROOT / "BENCHMARKS.md", *sorted((ROOT / "docs").glob("*.md"))]
+    stale = [f"{page.relative_to(ROOT)}: {path}" for page in pages
+             for path, text in included(page.read_text())
+             if include_files(f"<!-- include {path} -->\n{text}"
+                              "<!-- end of the included file -->", ROOT)
+             != f"<!-- include {path} -->\n{text}<!-- end of the included file -->"]
+    assert not stale, f"rerun python -m tether.analysis.markdown on: {stale}"

@@ -3,10 +3,30 @@ generated blocks): one writer, so that every table has the same form.
 
 A table is a list of lines: ``| title | ... |``, the rule ``|---|...|`` and one line per
 row, ``| cell | ... |``; the caller joins them with the rest of its page.
-"""
-import math
 
-__all__ = ["finite", "markdown_table"]
+Hand-written pages (README.md, docs/, BENCHMARKS.md) quote a generated Markdown file of a
+run verbatim between two marker lines,
+
+    <!-- include data/full/stability/spectra.md -->
+    ...the file's text...
+    <!-- end of the included file -->
+
+so that its numbers have one source: ``python -m tether.analysis.markdown PAGE ...``
+rewrites the blocks from the files (paths relative to the repository root, the working
+directory), and tests/test_docs.py checks that every block is its file's text.
+"""
+import argparse
+import math
+import re
+from pathlib import Path
+
+from ..atomic import atomic_output
+
+__all__ = ["finite", "included", "include_files", "markdown_table"]
+
+#: an included file's block: its begin line (group 1, the path), text (group 2), end line
+INCLUDE = re.compile(r"^<!-- include (\S+) -->\n(.*?)^<!-- end of the included file -->$",
+                     re.S | re.M)
 
 
 def finite(spec, missing="-"):
@@ -55,3 +75,40 @@ def markdown_table(header, rows, formats=None):
             raise ValueError(f"rows[{k}]: {len(row)} cells for {n} columns")
         lines.append(_line(text(v).replace("|", "\\|") for text, v in zip(cell_text, row)))
     return lines
+
+
+def included(text):
+    """[(path, the block's text)] of the include blocks of a page, in order."""
+    return [(m.group(1), m.group(2)) for m in INCLUDE.finditer(text)]
+
+
+def include_files(text, root="."):
+    """The page ``text`` with every include block's text replaced by its file's
+    (``root`` / path); FileNotFoundError names a missing file."""
+    root = Path(root)
+
+    def block(m):
+        body = (root / m.group(1)).read_text()
+        end = "" if body.endswith("\n") else "\n"
+        return (f"<!-- include {m.group(1)} -->\n{body}{end}"
+                "<!-- end of the included file -->")
+    return INCLUDE.sub(block, text)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description="Rewrite the include blocks of Markdown pages "
+                                "from the generated files they quote.")
+    p.add_argument("pages", nargs="+")
+    a = p.parse_args(argv)
+    for page in a.pages:
+        text = Path(page).read_text()
+        new = include_files(text)
+        if new != text:
+            with atomic_output(page) as tmp:
+                Path(tmp).write_text(new)
+            print(f"{page}: include blocks rewritten")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

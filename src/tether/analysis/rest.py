@@ -3,7 +3,7 @@ how its end state compares with ``tether steady``, how it closed in (the late e-
 against the slowest mode of the linearisation), and what steps it took.
 
 Usage: python -m tether.analysis.rest RUN.h5 STEADY.h5 OUT.json [--formation OTHER.h5]
-           [--spectrum SPECTRA.json]
+           [--spectrum SPECTRA.json] [--markdown OUT.md]
 
 RUN.h5 is a run of ``tether evolve`` (either discretisation), STEADY.h5 a ``tether steady``
 state, OTHER.h5 a run of the same case on the other discretisation over part of the time
@@ -20,6 +20,7 @@ import h5py
 import numpy as np
 
 from ..atomic import atomic_output
+from .markdown import markdown_table
 from ..version import code_version
 from .relaxation import e_folding_time
 
@@ -28,7 +29,9 @@ TARGETS = {"velocity": 1e-5, "tether_radius": 1e-4, "tether_length": 1e-4,
            "tether_length_model": 1e-4, "daughter_radius": 1e-4,
            "daughter_radius_pole": 1e-4}
 #: times at which the step size is reported
-STEP_TIMES = (1.1, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 1000.0)
+STEP_TIMES = (1.1, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 1000.0, 5000.0)
+#: the median step is reported over the run after this time too
+LATE_FROM = 20.0
 
 
 def read(path):
@@ -80,7 +83,10 @@ def steps(hist):
                     steps=int(np.sum((t > a) & (t <= b))),
                     median_dt=float(np.median(dt[(t > a) & (t <= b)])))
                for a, b in zip(edges[:-1], edges[1:]) if np.any((t > a) & (t <= b))]
-    return dict(at=at, medians=medians, count=int(len(t)))
+    late = t > LATE_FROM
+    return dict(at=at, medians=medians, count=int(len(t)),
+                late_from=LATE_FROM, late_steps=int(late.sum()),
+                late_median_dt=float(np.median(dt[late])) if late.any() else None)
 
 
 def slowest_mode(spectra, delta, bo):
@@ -133,11 +139,63 @@ def overlap(hist, other, other_hist):
                 other_discretisation=str(other.get("discretisation", "grid")))
 
 
+NAMES = {"velocity": "U", "tether_radius": "tether radius r",
+         "tether_length": "tether length L", "tether_length_model": "model length L_m",
+         "daughter_radius": "daughter radius R2", "daughter_radius_pole": "rear-pole R2"}
+
+
+def markdown(status):
+    """The status as a page: where the run ended, its end state against tether steady,
+    how it closed in, the overlap with the other discretisation and its steps."""
+    st, ci, steps_taken = status["stationarity"], status["closing_in"], status["steps_taken"]
+    verdict = ("the stationarity test fired" if status["stationary"] else
+               "the stationarity test has not fired")
+    lines = [f"Run from the prolate shape at (Delta, Bo) = ({status['delta']:g}, "
+             f"{status['bo']:g}): t = {status['final_time']:.6g} after {status['steps']} steps "
+             f"({status['rejected_steps']} rejected), {verdict} (co-moving velocity "
+             f"{status['comoving']:.2e} abs(U) against {st['stat_tol']:g}, shape-change rate "
+             f"{status['shape_rate']:.2e} against {st['stat_rate']:g}; local error tolerance "
+             f"{st['tol']:g}).  Area and volume drift at most {status['area_drift']:.1e} and "
+             f"{status['volume_drift']:.1e}.", ""]
+    lines += markdown_table(
+        ["end state", "run", "tether steady", "relative difference", "target", "met"],
+        [[NAMES.get(r["quantity"], r["quantity"]), r["run"], r["steady"],
+          r["relative_difference"], r["target"], "yes" if r["met"] else "no"]
+         for r in status["end_state"]], [None, ".9g", ".9g", ".1e", "g", None])
+    efold = ci["velocity_gap_efold"]
+    lines += ["", f"Closing in, over t = {ci['fit_from']:.4g} to {ci['fit_to']:.4g}: "
+              f"e-folding time of abs(U / U_steady - 1) {efold:.4g}"
+              + (f", the slowest mode's -1/lambda {ci['relaxation_time']:.4g} "
+                 f"({ci['velocity_gap_efold_vs_tau']:+.1%})" if "relaxation_time" in ci
+                 else "") + "."]
+    ov = status.get("overlap")
+    if ov:
+        lines += ["", f"Overlap with the {ov['other_discretisation']} run of the same case: "
+                  f"U(t = {ov['time']:g}) = {ov['velocity']:.9g} against "
+                  f"{ov['other_velocity']:.9g} (relative difference "
+                  f"{ov['relative_difference']:.1e}; at most "
+                  f"{ov['max_relative_difference']:.1e} over the common times), "
+                  f"{ov['steps_to_time']} steps against {ov['other_steps']}."]
+    lines += ["", "Steps: the step size at given times and the median step over intervals "
+              f"({steps_taken['count']} levels in all; after t = {steps_taken['late_from']:g}, "
+              f"{steps_taken['late_steps']} steps of median {steps_taken['late_median_dt']:.3g})"
+              ".", ""]
+    lines += markdown_table(["t", *steps_taken["at"]],
+                            [["dt", *steps_taken["at"].values()]],
+                            [None] + [".3g"] * len(steps_taken["at"]))
+    lines += [""] + markdown_table(
+        ["t from", "t to", "steps", "median dt"],
+        [[m["t_from"], m["t_to"], m["steps"], m["median_dt"]] for m in steps_taken["medians"]],
+        [".4g", ".4g", None, ".3g"])
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("run")
     p.add_argument("steady")
     p.add_argument("out")
+    p.add_argument("--markdown", default=None, help="the status as a Markdown page too")
     p.add_argument("--formation", default=None)
     p.add_argument("--spectrum", default=None)
     a = p.parse_args(argv)
@@ -145,6 +203,9 @@ def main(argv=None):
     res = summary(a.run, a.steady, a.formation, spectra)
     with atomic_output(a.out) as tmp, open(tmp, "w") as f:
         json.dump(res, f, indent=1)
+    if a.markdown:
+        with atomic_output(a.markdown) as tmp, open(tmp, "w") as f:
+            f.write(markdown(res))
     return 0
 
 

@@ -32,6 +32,7 @@ import json
 
 import numpy as np
 
+from ..analysis.markdown import markdown_table
 from ..analysis.measure import measure, profile_from_state
 from ..atomic import atomic_output
 from ..bie.quadrature import gauss_legendre
@@ -132,23 +133,22 @@ def mode_drainage(state, eps=1e-6):
                 tau_poiseuille_uniform=float(dV2 / (G_uniform * d_dp)))
 
 
-COLUMNS = (("bo", "Bo", "{:g}"), ("tether_radius", "r", "{:.4f}"),
-           ("tether_length", "L", "{:.3f}"), ("relaxation_time", "tau = -1/lambda", "{:.4g}"),
-           ("tau_poiseuille", "tau_P (lubrication)", "{:.4g}"),
-           ("tau_poiseuille_uniform", "tau_P (uniform tube)", "{:.4g}"),
-           ("stationary_pressure_difference", "stationary dp", "{:.1e}"))
+#: (key of a mode_drainage row, column title, format) of the table
+COLUMNS = (("bo", "Bo", "g"), ("tether_radius", "r", ".4f"), ("tether_length", "L", ".3f"),
+           ("relaxation_time", "tau = -1/lambda", ".4g"),
+           ("tau_poiseuille", "tau_P (lubrication)", ".4g"),
+           ("tau_poiseuille_uniform", "tau_P (uniform tube)", ".4g"),
+           ("stationary_pressure_difference", "stationary dp", ".1e"))
 
 
 def markdown(rows):
     """The table of :func:`mode_drainage` rows, with each Poiseuille estimate's ratio to
     tau."""
-    head = [c[1] for c in COLUMNS] + ["tau_P / tau"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for row in rows:
-        cells = [fmt.format(row[key]) for key, _, fmt in COLUMNS]
-        cells.append(f"{row['tau_poiseuille'] / row['relaxation_time']:.3f}")
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+    header = [title for _, title, _ in COLUMNS] + ["tau_P / tau"]
+    cells = [[row[key] for key, _, _ in COLUMNS]
+             + [row["tau_poiseuille"] / row["relaxation_time"]] for row in rows]
+    formats = [spec for _, _, spec in COLUMNS] + [".3f"]
+    return "\n".join(markdown_table(header, cells, formats)) + "\n"
 
 
 def main(argv=None):

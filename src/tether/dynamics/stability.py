@@ -31,6 +31,7 @@ import time
 import numpy as np
 import scipy.linalg
 
+from ..analysis.markdown import markdown_table
 from . import equations as eq
 from .kernel import kernel_columns
 from .step import StepEquations, layout
@@ -180,20 +181,20 @@ def study_case(state, variants=VARIANTS, count=12, progress=None):
 
 def markdown(cases):
     """The study's table: one row per case and resolution."""
-    lines = ["| (Delta, Bo) | n | mesh_tol | nodes | U | three slowest eigenvalues | "
-             "tau = -1/lambda_1 | leading three agree |",
-             "|---|---|---|---|---|---|---|---|"]
+    rows = []
     for case in cases:
         conv = case["convergence"]
         for i, row in enumerate(case["rows"]):
-            lam = ", ".join(_eig(e) for e in row["eigenvalues"][:3])
-            tau = -1.0 / row["eigenvalues"][0][0]
             agree = (f"{'yes' if conv['converged'] else 'no'} (worst {conv['worst']:.1e})"
                      if i == 0 else "")
-            lines.append(f"| ({case['delta']:g}, {case['bo']:g}) | {row['n']} | "
-                         f"{row['mesh_tol']:g} | {row['nodes']} | {row['velocity']:.9g} | "
-                         f"{lam} | {tau:.5g} | {agree} |")
-    return "\n".join(lines) + "\n"
+            rows.append([f"({case['delta']:g}, {case['bo']:g})", row["n"], row["mesh_tol"],
+                         row["nodes"], row["velocity"],
+                         ", ".join(_eig(e) for e in row["eigenvalues"][:3]),
+                         -1.0 / row["eigenvalues"][0][0], agree])
+    header = ["(Delta, Bo)", "n", "mesh_tol", "nodes", "U", "three slowest eigenvalues",
+              "tau = -1/lambda_1", "leading three agree"]
+    formats = [None, None, "g", None, ".9g", None, ".5g", None]
+    return "\n".join(markdown_table(header, rows, formats)) + "\n"
 
 
 def _eig(e):
