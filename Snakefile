@@ -2,6 +2,8 @@
 #
 #   snakemake --cores 2                                  the full run (config/config.yaml)
 #   snakemake --cores 2 --configfile config/ci.yaml      the reduced run (CI)
+#   snakemake --cores 2 rest                             Fig. 1 to rest (about an hour)
+#   snakemake --cores 2 stability                        spectra and the drainage law
 #   snakemake --cores 2 benchmarks                       work-precision and hard cases
 #   snakemake --cores 2 studies                          research probes of the dynamics
 #
@@ -47,7 +49,9 @@ localrules:
     runtime_table,
     fit_lambda,
     fig1_dynamics,
+    fig1_rest_figure,
     fig1_rest_status,
+    fig_drainage,
     fig2_shapes,
     fig3_profiles,
     fig4_tension,
@@ -64,13 +68,22 @@ localrules:
 rule all:
     input:
         STATES,
-        [f"{OUT}/evolve/fig1.h5", f"{OUT}/evolve/fig1_rest.h5"] if FIG1["enabled"] else [],
+        [f"{OUT}/evolve/fig1.h5"] if FIG1["enabled"] else [],
         expand(f"{OUT}/figures/{{name}}.pdf", name=FIGURES),
         f"{OUT}/fit/lambda.json",
         f"{OUT}/tables/stationary.csv",
         f"{OUT}/runtime/runtime.csv",
         [f"{OUT}/paper/reproduction.md"] if FIG1["enabled"] else [],
         f"{OUT}/digests.json",
+
+
+# Fig. 1 to rest: the run on the collocation panels from the prolate shape to the
+# stationarity test, its status against tether steady, the figure with the approach to rest
+rule rest:
+    input:
+        f"{OUT}/evolve/fig1_rest.h5",
+        f"{OUT}/evolve/fig1_rest_status.json",
+        f"{OUT}/figures/fig1_rest.pdf",
 
 
 # A job that failed leaves the previous version of its committed outputs in place

@@ -130,5 +130,7 @@ def seed_of(wildcards):
 # the run to rest's status and the write-up quote it when it is there, without making it
 # an input
 STABILITY_JSON = f"{OUT}/stability/spectra.json"
+# the run to rest's status (target rest)
+REST_STATUS = f"{OUT}/evolve/fig1_rest_status.json"
 # the drainage law along one family (target stability)
 DRAINAGE_JSON = f"{OUT}/stability/drainage.json"

@@ -4,9 +4,7 @@
 
 SCIENCE_OUTPUTS = (
     STATES
-    + ([f"{OUT}/evolve/fig1.h5", f"{OUT}/evolve/fig1_rest.h5",
-        f"{OUT}/evolve/fig1_rest_status.json", f"{OUT}/evolve/fig1_rest_status.md"]
-       if FIG1["enabled"] else [])
+    + ([f"{OUT}/evolve/fig1.h5"] if FIG1["enabled"] else [])
     + [f"{OUT}/tables/stationary.csv", f"{OUT}/fit/lambda.json", f"{OUT}/paper/lambda.tex",
        f"{OUT}/tables/inference_loo.csv", f"{OUT}/fit/inference_loo.json"]
     + expand(f"{OUT}/figures/{{name}}.{{ext}}", name=FIGURES, ext=["pdf", "png"])

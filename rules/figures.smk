@@ -67,20 +67,39 @@ rule fig_lambda_sensitivity:
 
 
 rule fig1_dynamics:
+    """Fig. 1, the formation: the grid run from the prolate shape to fig1.t_end."""
+    input:
+        evolve=f"{OUT}/evolve/fig1.h5",
+        steady=state(FIG1["delta"], FIG1["bo"]),
+    output:
+        pdf=committed(f"{OUT}/figures/fig1_dynamics.pdf"),
+        png=committed(f"{OUT}/figures/fig1_dynamics.png"),
+    log:
+        f"{LOGS}/fig1_dynamics.log",
+    conda:
+        ENV
+    shell:
+        "python figures/fig1_dynamics.py {output.pdf} {output.png} {input.evolve} "
+        "{input.steady} 2> {log}"
+
+
+rule fig1_rest_figure:
+    """Fig. 1 to rest (target rest): the formation and the approach to the stationary
+    shape of the panel run, with the slowest mode of the stability study if present."""
     input:
         evolve=f"{OUT}/evolve/fig1.h5",
         rest=f"{OUT}/evolve/fig1_rest.h5",
         steady=state(FIG1["delta"], FIG1["bo"]),
     output:
-        pdf=committed(f"{OUT}/figures/fig1_dynamics.pdf"),
-        png=committed(f"{OUT}/figures/fig1_dynamics.png"),
+        pdf=committed(f"{OUT}/figures/fig1_rest.pdf"),
+        png=committed(f"{OUT}/figures/fig1_rest.png"),
     params:
         # the stability study's committed result (target stability): read if present, not
-        # an input, so that the default run does not recompute it
+        # an input, so that this target does not recompute it
         spectrum=f"--spectrum {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
         times=",".join(str(t) for t in FIG1.get("figure_times", [])),
     log:
-        f"{LOGS}/fig1_dynamics.log",
+        f"{LOGS}/fig1_rest_figure.log",
     conda:
         ENV
     shell:

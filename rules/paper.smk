@@ -12,12 +12,13 @@ rule paper:
         evolve_wp=f"{OUT}/benchmarks/evolve_work_precision.csv",
         figures=expand(f"{OUT}/figures/{{name}}.png", name=FIGURES),
         inference=f"{OUT}/fit/inference_loo.json",
-        rest=f"{OUT}/evolve/fig1_rest_status.json",
     output:
         committed(f"{OUT}/paper/reproduction.md"),
     params:
-        # the stability study's committed result, read if present (as for Fig. 1)
+        # the committed results of the targets stability and rest, read if present (as
+        # for Fig. 1 to rest), not inputs: the default target does not recompute them
         stability=f"--stability {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
+        rest=f"--rest {REST_STATUS}" if os.path.exists(REST_STATUS) else "",
     log:
         f"{LOGS}/paper.log",
     conda:
@@ -25,7 +26,7 @@ rule paper:
     shell:
         "python paper/build.py {output} {input.fit} {input.table} "
         "{input.bie} {input.steady_wp} {input.evolve} {input.evolve_wp} {params.stability} "
-        "--inference {input.inference} --rest {input.rest} 2> {log}"
+        "--inference {input.inference} {params.rest} 2> {log}"
 
 
 rule paper_benchmarks:
