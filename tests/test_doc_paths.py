@@ -67,8 +67,10 @@ def run_names(root=ROOT):
 
 
 def is_output(rel, outputs):
-    g = glob_form(rel)
-    return any(g == o or fnmatch.fnmatch(o, g) or fnmatch.fnmatch(g, o) for o in outputs)
+    """Whether ``rel`` (relative to a run directory) is an output or a folder of outputs."""
+    g = glob_form(rel.rstrip("/"))
+    return any(g == o or fnmatch.fnmatch(o, g) or fnmatch.fnmatch(g, o)
+               or fnmatch.fnmatch(o, g + "/*") for o in outputs)
 
 
 def exists(path, outputs, runs, root=ROOT):
@@ -85,10 +87,17 @@ def exists(path, outputs, runs, root=ROOT):
         run, _, rest = rest.partition("/")
         if not (run in runs or PLACEHOLDER.fullmatch(run)):
             return False              # data/<not a run>/...: a path from another layout
-        if rest and run in runs and "*" not in g and not ignored(path, root):
+        if (rest and run in runs and "*" not in g and not ignored(path, root)
+                and not is_folder_of_outputs(rest, outputs)):
             return False              # an output git keeps (data/full/figures/...): missing
         return rest == "" or is_output(rest, outputs)
     return is_output(path, outputs)
+
+
+def is_folder_of_outputs(rel, outputs):
+    """Whether ``rel`` is a folder that holds outputs (data/ci/states, runtime)."""
+    g = glob_form(rel.rstrip("/"))
+    return any(fnmatch.fnmatch(o, g + "/*") for o in outputs)
 
 
 @functools.lru_cache(maxsize=None)
