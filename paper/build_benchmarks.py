@@ -5,7 +5,7 @@ work-precision studies (boundary integrals, stationary solver, time stepper with
 schemes) summarised from their CSVs, the side-by-side Fig. 1 timing of the two schemes,
 the hard-case table included verbatim, the Fig. 1 diagnosis, and (if given) the long-time
 comparison of studies/long_time_comparison.py and the table of the linear stability study
-(studies/stability_spectra.py) verbatim.  Every number is read from a file; nothing is
+(tether.dynamics.stability) verbatim.  Every number is read from a file; nothing is
 typed by hand.  Usage:
 
     python paper/build_benchmarks.py OUT.md BIE.csv STEADY_WP.csv EVOLVE_WP.csv HARD.md
@@ -92,11 +92,8 @@ def main(out, bie, steady_wp, evolve_wp, hard_md, diagnosis, long_time_md=None,
         lines += [""]
     if stability_md:
         lines += ["## Linear stability of the stationary states", ""]
-        text = open(stability_md).read().split("\n\n")
-        # the caption, the main table and the verdicts on convergence in the grid
-        lines += "\n\n".join(text[:4]).splitlines()
-        lines += ["", "The rest of the study (extent of the modes, gauges, whole Jacobian, the "
-                  "time stepper's response, quadrature): `benchmarks/stability_spectra.md`.",
+        lines += open(stability_md).read().splitlines()
+        lines += ["", "Every eigenvalue and the cost of each piece: `stability/spectra.json`.",
                   ""]
     lines += ["## Hard cases", ""]
     lines += open(hard_md).read().splitlines()

@@ -95,3 +95,18 @@ def test_every_included_generated_file_is_quoted_as_it_is():
                               "<!-- end of the included file -->", ROOT)
              != f"<!-- include {path} -->\n{text}<!-- end of the included file -->"]
     assert not stale, f"rerun python -m tether.analysis.markdown on: {stale}"
+
+
+def test_readme_results_table_quotes_the_committed_table():
+    table = pd.read_csv(FULL / "tables" / "stationary.csv")
+    tethered = table[table.has_tether.astype(bool)]
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    g2 = 2 * tethered.daughter_radius_pole ** 2 * tethered.daughter_tension
+    assert (f"2 R2^2 gamma2 (rear-pole R2) in [{g2.min():.2f}, {g2.max():.2f}]: negative in "
+            f"{int((g2 < 0).sum())} of {len(tethered)} states") in readme
+    assert (f"L/(2r) up to {tethered.aspect_ratio.max():.0f}, r down to "
+            f"{tethered.tether_radius.min():.4f}") in readme
+    assert (f"every chain (Delta {table.delta.min():g}-{table.delta.max():g}, Bo "
+            f"{table.bo.min():g}-{table.bo.max():g})") in readme
+    assert (f"the {len(table)} stationary states of {table.delta.nunique()} continuation "
+            "chains") in readme

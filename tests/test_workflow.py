@@ -1,6 +1,6 @@
 """The workflow's configuration checks (tether.workflow), table-driven, and the exit status
 and the files of a Snakemake run on a refused configuration; the checks of the run
-directory and of the cached outputs; the hard inputs of README.md's table "Hard inputs to
+directory and of the cached outputs; the hard inputs of config/README.md's table "Hard inputs to
 the workflow" (an unwritable run directory, a state the solver cannot reach)."""
 import copy
 import math

@@ -36,7 +36,7 @@ With ``deflate_every`` > 0 (ROS34PW2's default: 10) the stage matrix is that of 
 real eigenvalues lam above ``deflate_min`` replaced by -|w . J v|, the exact Jacobian's
 rate along each mode made a decay (``deflate = "stable"``, the default): on a thin tether
 the frozen kernel gives W a spurious eigenvalue ~1e3 at the rear pole, which makes
-I - gamma h W singular at h = 1 / (gamma lam) (docs/dynamics.md, "A third-order stepper").
+I - gamma h W singular at h = 1 / (gamma lam) (docs/dynamics.md, "The stepper on the Fourier grid").
 
 Remeshing (tangential motion of the nodes, which changes no physics;
 :mod:`tether.evolve.remesh`): after every accepted step the grid is re-equidistributed in a
