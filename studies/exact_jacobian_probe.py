@@ -18,6 +18,9 @@ Three Jacobians dV/dX (docs/dynamics.md):
   computed by coloured differences (the nodes j = c mod 2b + 1 displaced together:
   2 (2b + 1) assemblies), the cheap version one could afford at every few steps.
 
+Everything is in the centroid pressure gauge (``pressure = "none"``: Df with Bo z n, z from
+the centroid), the W this probe examines (docs/dynamics.md, "The pressure gauge").
+
 Measured and written to OUT.json (a line per item on stderr):
 
 1. Translation invariance: V does not change when the shape is shifted along z, so
@@ -89,6 +92,9 @@ def banded_kernel_derivative(B, X0, Df, band, eps=1e-7):
     return K
 
 
+PRESSURE = "none"
+
+
 class Probe:
     """The state, its velocity map and its normals."""
 
@@ -98,7 +104,7 @@ class Probe:
         self.B = basis(st.N, rec.settings.q, rec.settings.n)
         self.N = self.B.N
         self.X0 = np.concatenate([st.r, st.z])
-        self.frame = Frame(self.B, st.r, st.z, self.bond, 0.0)
+        self.frame = Frame(self.B, st.r, st.z, self.bond, 0.0, pressure=PRESSURE)
         self.U0 = self.frame.diagnostics()["velocity"]
         self.shift = np.concatenate([np.zeros(self.N), np.ones(self.N)])
         self.n_r, self.n_z = self.frame.terms0["n_r"], self.frame.terms0["n_z"]
@@ -108,7 +114,8 @@ class Probe:
         """Grid velocity in the frame moving with the initial U (translation is neutral)."""
         self.evaluations += 1
         N = self.N
-        return Frame(self.B, X[:N], X[N:], self.bond, 0.0).u - self.U0 * self.shift
+        return (Frame(self.B, X[:N], X[N:], self.bond, 0.0, pressure=PRESSURE).u
+                - self.U0 * self.shift)
 
     def normal_max(self, e):
         N = self.N

@@ -20,6 +20,10 @@ stationary state, where the run takes steps of ~1.5e-3 for 5 minutes per time un
    of some of its columns (the rear pole, the junction) against central differences; and
    how many of 5 steps with it the spectral-tail guard rejects.
 
+Everything is computed in the centroid pressure gauge (``pressure_gauge = "none"``: Df with
+Bo z n, z from the centroid; tether.evolve.frame.PRESSURE_GAUGES), the frozen-kernel W this
+study examines; docs/dynamics.md, "The pressure gauge", says what the other gauges change.
+
 Every number goes to OUT.json; a line per item to stderr.  One core, ~3 minutes (item 4
 adds ~1 minute at N = 352).
 """
@@ -47,6 +51,8 @@ from tether.evolve.settings import EvolveError  # noqa: E402
 from tether.evolve.spectral import basis  # noqa: E402
 from tether.evolve.stepper import Evolver  # noqa: E402
 
+PRESSURE = "none"
+
 STEPS = (7.5e-4, 1.5e-3, 3e-3, 6e-3, 1e-2, 3e-2, 1e-1)
 
 
@@ -61,7 +67,8 @@ def trial_error(fr, X0, h, bond):
     N = B.N
     c = ROS2.gamma * h
     _, e = ROS2.step(lambda v: fr.stage_solve(c, v),
-                     lambda X: Frame(B, X[:N], X[N:], bond, 0.0).u, X0, h, fr.u)
+                     lambda X: Frame(B, X[:N], X[N:], bond, 0.0, pressure=PRESSURE).u, X0, h,
+                     fr.u)
     en = np.abs(e[:N] * fr.terms0["n_r"] + e[N:] * fr.terms0["n_z"])
     i = int(np.argmax(en))
     kappa = max(abs(fr.terms0["c_m"][i]), abs(fr.terms0["c_phi"][i]))
@@ -73,10 +80,11 @@ def substep_errors(rec, h, counts=(1, 2, 4, 8)):
     """One step of h against substeps (fixed steps, no remeshing): max normal difference."""
     st0 = rec.state
     B = basis(st0.N, rec.settings.q, rec.settings.n)
-    fr = Frame(B, st0.r, st0.z, rec.bond, 0.0)
+    fr = Frame(B, st0.r, st0.z, rec.bond, 0.0, pressure=PRESSURE)
     ends = []
     for m in counts:
-        s = dataclasses.replace(rec.settings, fixed_dt=h / m, remesh=False, adapt_N=False)
+        s = dataclasses.replace(rec.settings, fixed_dt=h / m, remesh=False, adapt_N=False,
+                                pressure_gauge=PRESSURE)
         evo = Evolver(rec.delta, rec.bond, copy.deepcopy(st0), s)
         for _ in range(m):
             evo.step()
@@ -91,7 +99,7 @@ def substep_errors(rec, h, counts=(1, 2, 4, 8)):
 
 
 def loose_run(rec, tol, steps=40, n_max=704):
-    s = dataclasses.replace(rec.settings, tol=tol, N_max=n_max)
+    s = dataclasses.replace(rec.settings, tol=tol, N_max=n_max, pressure_gauge=PRESSURE)
     evo = Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s)
     rows, message = [], None
     try:
@@ -131,10 +139,10 @@ def with_kernel_derivative(rec, fr, X0):
     check = kernel_derivative_check(fr.B, fr.r, fr.z, fr.Df,
                                     (N - 1, N - 4, N - 37, 2 * N - 1, 2 * N - 37), K)
     Z, _ = fr.jacobian()
-    fr_k = Frame(fr.B, fr.r, fr.z, fr.bond, 0.0, jacobian_correction=K)
+    fr_k = Frame(fr.B, fr.r, fr.z, fr.bond, 0.0, jacobian_correction=K, pressure=PRESSURE)
     errors = [trial_error(fr_k, X0, h, rec.bond) for h in STEPS]
     # five steps with K in the Jacobian (fixed N, so K stays conformable)
-    s = dataclasses.replace(rec.settings, adapt_N=False)
+    s = dataclasses.replace(rec.settings, adapt_N=False, pressure_gauge=PRESSURE)
     evo = Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s, jacobian_correction=K)
     hs = [evo.step() for _ in range(5)]
     return dict(seconds=seconds, difference_check=check, norm2_K=float(np.linalg.norm(K, 2)),
@@ -153,7 +161,7 @@ def main(argv=None):
     rec = read_record(a.evolve)
     st = rec.state
     B = basis(st.N, rec.settings.q, rec.settings.n)
-    fr = Frame(B, st.r, st.z, rec.bond, 0.0)
+    fr = Frame(B, st.r, st.z, rec.bond, 0.0, pressure=PRESSURE)
     X0 = np.concatenate([st.r, st.z])
     out = dict(source=a.evolve, time=st.t, N=st.N, step_in_run=st.dt,
                tol_in_run=rec.settings.tol, version=code_version())

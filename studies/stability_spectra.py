@@ -13,6 +13,10 @@ interrupted study resumes; ``--only`` computes just the listed parts.  The summa
 answers are included: the sphere (Delta = 0, Bo = 0; the relaxation rates of its shape
 modes are known in closed form) and the translation mode of every case.
 
+Everything is in the centroid pressure gauge (``PRESSURE = "none"``: Df with Bo z n, z from
+the centroid), in which the table of docs/stability.md was computed; the other gauges'
+spectra at the cheaper states are in studies/pressure_gauge.py.
+
 One core; the cost of each spectrum is recorded (``seconds``).
 """
 import os
@@ -45,6 +49,7 @@ from tether.steady.solve import solve_state  # noqa: E402
 from tether.steady.state import SteadySettings  # noqa: E402
 
 COUNT = 8
+PRESSURE = "none"
 # (delta, bo, grid sizes, extra spectra at the first grid size); the time stepper's runs
 # at (0.97, 300) end on N = 280; at (0.97, 490) the stationary shape needs N >= 1408
 # before it is a fixed point of the grid's equations to 2.4e-4 |U| (7.4e-3 at N = 1024,
@@ -94,7 +99,8 @@ def sphere_check(Ns=(32, 64)):
     for N in Ns:
         t0 = time.perf_counter()
         B = spectral.basis(N)
-        lin = sb.linearise(B, np.sin(B.theta), -np.cos(B.theta), 0.0, tension_gauge="mean")
+        lin = sb.linearise(B, np.sin(B.theta), -np.cos(B.theta), 0.0, tension_gauge="mean",
+                          pressure=PRESSURE)
         sh = sb.shape_spectrum(lin, 12)
         rates = sb.sphere_rates(sh["eigenvalues"], len(l))
         rows.append(dict(N=N, rates=list(map(float, rates)),
@@ -116,7 +122,7 @@ def _complex_list(v):
 
 def part(states, delta, bo, N, gauge, full, parts_dir):
     res = sb.stationary_stability(state_path(states, delta, bo, parts_dir), N, count=COUNT,
-                                  full=full, gauge=gauge)
+                                  full=full, gauge=gauge, pressure=PRESSURE)
     sh = res["shape"]
     out = dict(delta=delta, bo=bo, N=N, gauge=gauge, velocity=res["velocity"],
                comoving=res["comoving"], remesh_residual=res["remesh_residual"],
@@ -163,7 +169,7 @@ def filter_check(states, delta, bo, N, steps, order):
     path = state_path(states, delta, bo)
     st = read_state(path)
     B, r, z, _ = sb.state_on_grid(path, st.delta, N)
-    lin = sb.linearise(B, r, z, st.bond, full=True)
+    lin = sb.linearise(B, r, z, st.bond, full=True, pressure=PRESSURE)
     X = lin.X
     DR = sb.remesh_derivative(B, X, np.eye(2 * N))
 
@@ -237,7 +243,7 @@ def adjoint_check(states, delta, bo, N, count=ADJOINT_COUNT):
     path = state_path(states, delta, bo)
     st = read_state(path)
     B, r, z, _ = sb.state_on_grid(path, st.delta, N)
-    lin = sb.linearise(B, r, z, st.bond)
+    lin = sb.linearise(B, r, z, st.bond, pressure=PRESSURE)
     R, Q = sb.reduced_shape_operator(lin)
     lam, V, Wl, cond = eigen_sensitivity(R, count)
     s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(r), np.diff(z)))])
@@ -275,14 +281,14 @@ def confirm_with_time_stepper(states, delta, bo, N, amplitude, t_end, dt_max, to
     path = state_path(states, delta, bo)
     st = read_state(path)
     B, r, z, _ = sb.state_on_grid(path, st.delta, N)
-    lin = sb.linearise(B, r, z, st.bond, gauge="remeshed")
+    lin = sb.linearise(B, r, z, st.bond, gauge="remeshed", pressure=PRESSURE)
     sh = sb.shape_spectrum(lin, 2)
     zeta = sh["eigenvectors"][:, 0].real
     zeta = zeta / zeta[np.argmax(np.abs(zeta))]
     t = lin.terms
     dX = sb.remesh_derivative(B, lin.X, sb.normal_matrix(t["n_r"], t["n_z"]) @ zeta[:, None])[:, 0]
     settings = EvolveSettings(N=N, adapt_N=False, tol=tol, dt_max=dt_max,
-                                 filter_order=filter_order)
+                              filter_order=filter_order, pressure_gauge=PRESSURE)
     state = EvolveState(r=r + amplitude * dX[:N], z=z + amplitude * dX[N:], dt=1e-5)
     evo = Evolver(st.delta, st.bond, state, settings)
     g0 = pole_gap(r, z)
@@ -322,7 +328,7 @@ def quadrature_check(states, delta, bo, N, panels):
     for q, n in panels:
         t0 = time.perf_counter()
         B, r, z, _ = sb.state_on_grid(path, st.delta, N, settings=EvolveSettings(q=q, n=n))
-        lin = sb.linearise(B, r, z, st.bond)
+        lin = sb.linearise(B, r, z, st.bond, pressure=PRESSURE)
         sh = sb.shape_spectrum(lin, 4)
         rows.append(dict(q=q, n=n, eigenvalues=_complex_list(sh["eigenvalues"]),
                          comoving=lin.comoving, seconds=time.perf_counter() - t0))

@@ -171,7 +171,7 @@ def test_mode_correction_is_the_exact_jacobian_minus_w(prolate):
     # (J - W) V against the whole exact Jacobian of tether.evolve.stability
     from tether.evolve.stability import linearise
     B, r, z, _, _ = prolate
-    lin = linearise(B, r, z, 50.0, full=True)
+    lin = linearise(B, r, z, 50.0, full=True, pressure="none")
     fr = lin.frame
     V = np.random.default_rng(5).standard_normal((2 * B.N, 2))
     corr = fr.mode_correction(V)
@@ -186,7 +186,7 @@ def test_mode_correction_is_the_exact_jacobian_minus_w(prolate):
 
 def test_positive_modes_are_eigenpairs_of_w(prolate):
     B, r, z, _, _ = prolate
-    fr = Frame(B, r, z, 50.0, 0.0)
+    fr = Frame(B, r, z, 50.0, 0.0, pressure="none")
     W = fr.frozen_jacobian()
     # the rightmost real eigenvalue (0.84 here; the next ones are the neutral modes of
     # translation, area and volume, near-degenerate, so only this one is well conditioned)

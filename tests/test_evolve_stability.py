@@ -121,8 +121,10 @@ def test_shape_derivatives_of_divergence_and_normal():
 
 
 def test_pear_is_stable_with_converged_leading_eigenvalues(pear):
-    a = sb.stationary_stability(pear, 64, count=4, gauge="normal")
-    b = sb.stationary_stability(pear, 96, count=4, gauge="normal")
+    # in the centroid pressure gauge; the slowest eigenvalue depends on the gauge (the next
+    # ones do not: below), docs/stability.md "The pressure gauge"
+    a = sb.stationary_stability(pear, 64, count=4, gauge="normal", pressure="none")
+    b = sb.stationary_stability(pear, 96, count=4, gauge="normal", pressure="none")
     la, lb = a["shape"]["eigenvalues"], b["shape"]["eigenvalues"]
     assert np.all(la.real < 0) and np.all(lb.real < 0)
     # measured: the slowest mode -0.15986 (N = 64), -0.15918 (96); the next three agree
@@ -139,8 +141,14 @@ def test_pear_is_stable_with_converged_leading_eigenvalues(pear):
     assert len(sh["neutral"]) == 3 and max(abs(x) for x in sh["neutral"]) < 1e-4
     assert min(sh["neutral_content"]) > 0.1 and sh["physical_content"] < 1e-2
     # the remeshing gauge gives the same shape spectrum
-    c = sb.stationary_stability(pear, 64, count=4, gauge="remeshed")
+    c = sb.stationary_stability(pear, 64, count=4, gauge="remeshed", pressure="none")
     assert abs(c["shape"]["eigenvalues"][0] - la[0]) < 1e-3 * abs(la[0])
+    # the rear-pole gauge of tether stability: stable too, with the same eigenvalues after
+    # the slowest (measured: -0.5592 for the slowest, the next three to 4e-6 relative)
+    d = sb.stationary_stability(pear, 64, count=4, gauge="normal")
+    ld = d["shape"]["eigenvalues"]
+    assert d["pressure"] == "rear" and np.all(ld.real < 0)
+    assert np.max(np.abs(ld[1:] - la[1:]) / np.abs(la[1:])) < 1e-4
 
 
 def test_cli_writes_the_spectrum_into_the_state(pear, tmp_path):
@@ -161,6 +169,13 @@ def test_cli_writes_the_spectrum_into_the_state(pear, tmp_path):
             assert g["eigenvectors_re"].shape == (N, 3)
             assert g.attrs["stable"] and g.attrs["relaxation_time"] == -1.0 / lam[0, 0]
             assert g.attrs["translation_overlap"] > 0.99 and g.attrs["gauge"] == "remeshed"
+            assert g.attrs["pressure_gauge"] == "rear"
+    # --pressure-gauge is recorded; with it the slowest eigenvalue moves, the rest not
+    assert main(["stability", "--state", str(path), "--grid", "64", "--count", "3",
+                 "--pressure-gauge", "none", "--quiet"]) == 0
+    with h5py.File(path, "r") as f:
+        g = f["stability/N64"]
+        assert g.attrs["pressure_gauge"] == "none" and g.attrs["gauge"] == "normal"
     assert not list(tmp_path.glob("*.tmp-*"))
 
 

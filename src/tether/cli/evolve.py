@@ -52,6 +52,10 @@ SECONDS_MAX, STEPS_MAX = 1e9, 10 ** 9
 #: --scheme: the names of tether.evolve.scheme.SCHEMES (spelled here so that the parser
 #: needs no numpy; tests/test_evolve_scheme.py checks they agree)
 SCHEME_NAMES, DEFAULT_SCHEME = ("ros2", "ros34pw2"), "ros2"
+#: --pressure-gauge: the names of tether.evolve.frame.PRESSURE_GAUGES (spelled here for the
+#: same reason; tests/test_evolve_gauge.py checks they agree); fit is the default here
+PRESSURE_GAUGE_NAMES = ("rear", "fit", "front", "mean", "subtracted", "none")
+DEFAULT_PRESSURE_GAUGE = "fit"
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
@@ -124,6 +128,14 @@ def add_parser(subparsers):
                    "positive real modes, on which the stage matrix uses the exact "
                    "Jacobian's rate instead, made a decay (docs/dynamics.md), in [0, 1e9]; "
                    "0: never; default: the scheme's (ros2 0, ros34pw2 10)")
+    p.add_argument("--pressure-gauge", choices=PRESSURE_GAUGE_NAMES, default=None,
+                   help="which uniform normal traction the frames remove from the traction "
+                   "jump (it drives no flow, but the W-method's Jacobian depends on it; "
+                   "docs/dynamics.md, \"The pressure gauge\"): fit (the weighted mean of "
+                   "n . Df that brings W closest to the exact Jacobian, the default), rear "
+                   "(n . Df = 0 at the rear pole), front, mean, subtracted (the "
+                   "singularity-subtracted single layer), none (the centroid as hydrostatic "
+                   "reference); with --resume, the checkpoint's")
     p.add_argument("--max-steps", type=int_in("--max-steps", 1, STEPS_MAX), default=1000000,
                    help="step cap, in [1, 1e9] (default 1e6)")
     p.add_argument("--max-wall", type=real_in("--max-wall", 0.0, SECONDS_MAX, low_open=True),
@@ -219,6 +231,9 @@ def run(args):
             mism.append("--initial")
         if args.scheme is not None and args.scheme != record.settings.scheme:
             mism.append("--scheme")
+        if (args.pressure_gauge is not None
+                and args.pressure_gauge != record.settings.pressure_gauge):
+            mism.append("--pressure-gauge")
         if mism:
             raise ValueError(f"--resume: the checkpoint {source} was made with different "
                              f"{', '.join(mism)}; remove it or drop --resume")
@@ -236,7 +251,8 @@ def run(args):
                                   max_wall=args.max_wall, filter_order=args.filter_order,
                                   scheme=args.scheme or DEFAULT_SCHEME,
                                   deflate_every=-1 if args.deflate_every is None
-                                  else args.deflate_every)
+                                  else args.deflate_every,
+                                  pressure_gauge=args.pressure_gauge or DEFAULT_PRESSURE_GAUGE)
         if args.dt_max is not None:
             settings = replace(settings, dt_max=args.dt_max)
         try:

@@ -2,6 +2,7 @@
 stationary state, written into the state file.
 
     tether stability --state FILE.h5 [--grid N [N ...]] [--count K] [--gauge G] [--full]
+                     [--pressure-gauge P]
 
 FILE.h5 is a ``tether steady`` state.  For every grid size N the state is put on the time
 stepper's Fourier grid (as ``tether evolve --initial FILE.h5 --grid N`` starts from it) and
@@ -17,9 +18,9 @@ Layout of ``/stability/N<N>``: datasets ``eigenvalues`` (K, 2: real, imaginary p
 real part first), ``eigenvectors_re``/``eigenvectors_im`` (N, K: normal displacement at the
 grid nodes), ``grid_r``, ``grid_z``; with ``--full`` also ``full_eigenvalues`` (K, 2),
 ``full_normal_share`` (K), ``frozen_eigenvalues`` (K, 2), ``frozen_normal_problem`` (K, 2).
-Attributes: ``N``, ``gauge``, ``velocity`` (U on this grid), ``comoving`` (max |u - U e_z| / |U|: how
-far the state is from a fixed point of this grid's equations), ``leading`` (largest real
-part), ``stable`` (leading < 0), ``relaxation_time`` (-1/leading if stable, else NaN),
+Attributes: ``N``, ``gauge``, ``pressure_gauge``, ``velocity`` (U on this grid), ``comoving``
+(max |u - U e_z| / |U|: how far the state is from a fixed point of this grid's equations),
+``leading`` (largest real part), ``stable`` (leading < 0), ``relaxation_time`` (-1/leading if stable, else NaN),
 ``translation_eigenvalue`` (re, im), ``translation_overlap``, ``constraints_removed``,
 ``seconds``, ``version``; with ``--full`` ``tangential_defect``.
 
@@ -36,6 +37,9 @@ from .common import InputError, add_threads_argument, int_in, set_threads
 GRID_MIN, GRID_MAX = 32, 4096
 #: --count in [1, 1000]: eigenvalues kept per spectrum
 COUNT_MAX = 1000
+#: --pressure-gauge: tether.evolve.frame.PRESSURE_GAUGES (spelled here so that the parser
+#: needs no numpy; tests/test_evolve_gauge.py checks they agree); rear is the default here
+PRESSURE_GAUGE_NAMES = ("rear", "fit", "front", "mean", "subtracted", "none")
 
 # The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
 # thread variables from --threads before numpy is first loaded (tether.cli.steady).
@@ -60,6 +64,11 @@ def add_parser(sub):
                    help="how a shape perturbation sits on the grid: nodes on the fixed "
                    "normals (default) or re-equidistributed as the time stepper does "
                    "(2N more remeshings per grid)")
+    p.add_argument("--pressure-gauge", choices=PRESSURE_GAUGE_NAMES, default="rear",
+                   help="which uniform normal traction the linearisation removes from the "
+                   "traction jump (it drives no flow, but the grid's Jacobian depends on it; "
+                   "docs/stability.md, \"The pressure gauge\"): rear (n . Df = 0 at the "
+                   "rear pole, the default), fit, front, mean, subtracted, none")
     p.add_argument("--full", action="store_true",
                    help="also the whole Jacobian's spectrum with normal shares (2N "
                    "single-layer assemblies per grid instead of N)")
@@ -111,7 +120,8 @@ def write_stability(path, results, version):
                 lead = float(lam.real[0])
                 tr = sh["translation"]
                 g.attrs.update(dict(
-                    N=res["N"], gauge=res["gauge"], velocity=res["velocity"],
+                    N=res["N"], gauge=res["gauge"], pressure_gauge=res["pressure"],
+                    velocity=res["velocity"],
                     comoving=res["comoving"],
                     leading=lead, stable=bool(lead < 0),
                     relaxation_time=-1.0 / lead if lead < 0 else float("nan"),
@@ -140,7 +150,7 @@ def run(args):
     for N in args.grid:
         t0 = time.perf_counter()
         res = stationary_stability(args.state, N, count=args.count, full=args.full,
-                                   gauge=args.gauge)
+                                   gauge=args.gauge, pressure=args.pressure_gauge)
         results.append(res)
         if not args.quiet:
             lam = res["shape"]["eigenvalues"]

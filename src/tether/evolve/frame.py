@@ -6,23 +6,53 @@ import scipy.linalg
 from ..bie.quadrature import differentiation_matrix, gauss_legendre
 from ..bie.single_layer import single_layer_matrix
 from .mechanics import divergence_operator, divergence_shape_derivative, grid_single_layer, \
-    kernel_derivative, meridian, shape_terms, tension_operator
+    kernel_derivative, meridian, normal_derivative, normal_rotation, shape_terms, \
+    tension_operator
 from .settings import EvolveError
 
 
-class Frame:
-    """Everything at one shape: single layer, tension solve, velocity and diagnostics."""
+#: how the frame removes the uniform normal traction c n that drives no flow
+#: (docs/dynamics.md, "The pressure gauge"): "rear" (n . Df = 0 at the rear-pole node),
+#: "fit" (the weighted mean of n . Df that makes the frozen-kernel W closest to the exact
+#: Jacobian zero: Frame.fit_weights), "front" (n . Df = 0 at the front-pole node), "mean"
+#: (Int n . Df dA = 0), "subtracted" (the single layer with the singularity subtraction
+#: S[n] = 0 on the grid, which no uniform normal traction reaches), "none" (Df as given:
+#: Bo (z - z_ref) n with the z_ref passed)
+PRESSURE_GAUGES = ("rear", "fit", "front", "mean", "subtracted", "none")
+DEFAULT_PRESSURE_GAUGE = "rear"
 
-    def __init__(self, B, r, z, bond, zref, gauge="none", jacobian_correction=None):
+
+class Frame:
+    """Everything at one shape: single layer, tension solve, velocity and diagnostics.
+
+    ``zref`` and ``shift`` put Bo (z - z_ref) n + shift n in the traction jump; with any
+    ``pressure`` gauge but "none" the frame then adds the uniform normal traction that the
+    gauge fixes, so the velocity, the tension, W and the exact Jacobian do not depend on
+    them (``self.shift``: the uniform normal traction in the Df used)."""
+
+    def __init__(self, B, r, z, bond, zref, gauge="none", jacobian_correction=None,
+                 pressure=DEFAULT_PRESSURE_GAUGE, shift=0.0, gauge_weights=None):
+        if pressure not in PRESSURE_GAUGES:
+            raise ValueError(f"pressure gauge must be one of {PRESSURE_GAUGES}, got "
+                             f"{pressure!r}")
         self.B, self.r, self.z, self.bond, self.zref = B, r, z, bond, zref
+        self.pressure = pressure
         self.jacobian_correction = jacobian_correction
         N = B.N
         if not (np.all(np.isfinite(r)) and np.all(np.isfinite(z))):
             raise EvolveError("non-finite node coordinates")
-        self.terms0 = shape_terms(B, r, z, np.zeros(N), bond, zref)
+        self.terms0 = shape_terms(B, r, z, np.zeros(N), bond, zref, shift=shift)
+        self.normal = np.concatenate([self.terms0["n_r"], self.terms0["n_z"]])
         self.mer = meridian(B, r, z)
         self.S_gl = single_layer_matrix(self.mer)
-        self.Sg = grid_single_layer(B, self.S_gl)
+        self.S_plain = grid_single_layer(B, self.S_gl)
+        self.S_normal = self.S_plain @ self.normal       # S_g n: 0 in the continuum
+        if pressure == "subtracted":
+            # (S_sub Df)_i = (S_g Df)_i - (S_g n)_i (n_i . Df_i): exact for S[n] = 0, and
+            # blind to any c n on the grid
+            self.Sg = self.S_plain - self.S_normal[:, None] * np.tile(self._normal_rows(), (2, 1))
+        else:
+            self.Sg = self.S_plain
         self.T = tension_operator(B, self.terms0)
         self.Div = divergence_operator(B, r, self.terms0)
         self.SgT = self.Sg @ self.T
@@ -30,8 +60,17 @@ class Frame:
         self.gauge = gauge
         self.w_area = 2.0 * np.pi * r * self.terms0["g"] * B.w_odd
         F = self.terms0["Df"]
-        rhs = -self.Div @ (self.Sg @ F)
-        self.gamma = self._solve_tension(rhs)
+        # the tension of F + c n is g0 + c g1 (linear in c): one solve for both, then c
+        # from the gauge's condition on n . Df
+        G = self._solve_tension(np.column_stack([-self.Div @ (self.Sg @ F),
+                                                 -self.Div @ self.S_normal_op()]))
+        self.gauge_weights = self._gauge_weights(gauge_weights)
+        c = self._gauge_shift(F, G)
+        self.shift = float(shift + c)
+        if c:
+            F = F + c * self.normal
+            self.terms0["Df"] = F
+        self.gamma = G[:, 0] + c * G[:, 1]
         self.Df = F + self.T @ self.gamma
         self.u = self.Sg @ self.Df
         if not np.all(np.isfinite(self.u)):
@@ -41,6 +80,64 @@ class Frame:
         # real positive modes, see positive_modes(), mode_correction() and stage_solve()
         self.deflation = None
         self._woodbury = {}
+
+    def _normal_rows(self):
+        """(N, 2N): Df -> n . Df at the nodes."""
+        return np.hstack([np.diag(self.terms0["n_r"]), np.diag(self.terms0["n_z"])])
+
+    def S_normal_op(self):
+        """The frame's single layer applied to n (0 with the subtraction)."""
+        return self.Sg @ self.normal
+
+    def normal_traction(self, Df=None):
+        """n . Df at the nodes (of the frame's Df by default)."""
+        Df = self.Df if Df is None else Df
+        N = self.B.N
+        return Df[:N] * self.terms0["n_r"] + Df[N:] * self.terms0["n_z"]
+
+    def _gauge_weights(self, given):
+        """The weights ell of the gauge's condition ell . (n . Df) = 0 (None for "none" and
+        "subtracted"); ``given`` (for "fit") reuses weights computed on a nearby shape."""
+        N = self.B.N
+        if self.pressure in ("none", "subtracted"):
+            return None
+        if self.pressure == "fit":
+            return self.fit_weights() if given is None else np.asarray(given, dtype=float)
+        ell = np.zeros(N)
+        if self.pressure == "rear":
+            ell[-1] = 1.0
+        elif self.pressure == "front":
+            ell[0] = 1.0
+        else:
+            ell = self.w_area / np.sum(self.w_area)
+        return ell
+
+    def fit_weights(self):
+        """The least-squares weights: c n added to Df changes the frozen-kernel W by
+        c P S_g dN (dN = d n / dX: the follower term of a pressure), which in the continuum
+        the kernel derivative cancels; the weights omega (sum 1) give the c that makes
+        that part smallest for the normal traction p = n . Df at hand,
+        min_c || P S_g (diag(p) + c) dN ||_F, as c = -omega . p.  With dN = T_tau R
+        (rank one per node, T_tau the tangents, R the rotation of the normal),
+        omega_j = a_j^T Q b_j / ||Q||_F^2, a_j the columns of P S_g T_tau, b_j the rows
+        of R, Q = P S_g dN."""
+        N = self.B.N
+        t = self.terms0
+        X = self.S_plain[:, :N] * t["t_r"][None, :] + self.S_plain[:, N:] * t["t_z"][None, :]
+        X = X - self.SgT @ self._solve_tension(self.Div @ X)
+        R = normal_rotation(self.B, self.r, self.z)
+        Q = X @ R
+        return np.einsum("jn,jn->j", X.T @ Q, R) / np.sum(Q * Q)
+
+    def _gauge_shift(self, F, G):
+        """The uniform normal traction c the pressure gauge adds to F (tension G[:, 0] +
+        c G[:, 1]): the root of the gauge's linear condition ell . (n . Df) = 0."""
+        ell = self.gauge_weights
+        if ell is None:
+            return 0.0
+        p0 = self.normal_traction(F + self.T @ G[:, 0])
+        p1 = 1.0 + self.normal_traction(self.T @ G[:, 1])
+        return float(-(ell @ p0) / (ell @ p1))
 
     def tension_system(self):
         """The matrix of the tension solve: A, or with gauge "mean" A bordered by the area
@@ -73,6 +170,9 @@ class Frame:
         ur, uz = self.u[:N], self.u[N:]
         Dfgl = np.concatenate([B.Es0 @ self.Df[:N], B.Ec0 @ self.Df[N:]])
         ugl = self.S_gl @ Dfgl
+        if self.pressure == "subtracted":
+            ngl = np.concatenate([B.Es0 @ t["n_r"], B.Ec0 @ t["n_z"]])
+            ugl = ugl - (self.S_gl @ ngl) * np.tile(B.Ec0 @ self.normal_traction(), 2)
         nr, nz = mer.normal
         w = (2.0 * np.pi * mer.r * mer.ds).ravel()
         un = ugl[:M] * nr.ravel() + ugl[M:] * nz.ravel()
@@ -103,19 +203,51 @@ class Frame:
 
     # -- W-method stage solves
     def jacobian(self):
-        """(Z, Div Z): the W-method's velocity Jacobian at fixed tension, Z = S_g dDf/dX
-        with the kernel frozen, plus ``jacobian_correction`` K if given (Z + K, Div Z +
-        Div K), and its divergence."""
+        """(Z, Div Z): the W-method's velocity Jacobian at fixed tension with the kernel
+        frozen, Z = S_g dDf/dX (Df with the frame's uniform shift held: S_g n = 0 to
+        rounding at the shape, so the shift's own variation carries no velocity), with the
+        subtraction also its normal factors' derivative, plus ``jacobian_correction`` K if
+        given (Z + K, Div Z + Div K), and its divergence."""
         if not hasattr(self, "_J"):
             self._J = shape_terms(self.B, self.r, self.z, self.gamma, self.bond,
-                                  self.zref, with_jacobian=True)["jacobian"]
+                                  self.zref, with_jacobian=True, shift=self.shift)["jacobian"]
             self._Z = self.Sg @ self._J
+            if self.pressure == "subtracted":
+                self._Z -= self._subtraction_derivative(self._J)
             self._DZ = self.Div @ self._Z
             K = self.jacobian_correction
             if K is not None:
                 self._Z = self._Z + K
                 self._DZ = self._DZ + self.Div @ K
         return self._Z, self._DZ
+
+    def _subtraction_derivative(self, J):
+        """d[(S_g n) (n . Df)]/dX at frozen S_g and fixed tension: (S_g dn) p +
+        (S_g n) dp, p = n . Df, dp = n . dDf + Df . dn (J = dDf/dX)."""
+        B, N = self.B, self.B.N
+        dnr, dnz = normal_derivative(B, self.r, self.z)
+        p = self.normal_traction()
+        dp = (self.terms0["n_r"][:, None] * J[:N] + self.terms0["n_z"][:, None] * J[N:]
+              + self.Df[:N, None] * dnr + self.Df[N:, None] * dnz)
+        return (np.tile(p, 2)[:, None] * (self.S_plain @ np.vstack([dnr, dnz]))
+                + self.S_normal[:, None] * np.vstack([dp, dp]))
+
+    def kernel_derivative(self, directions=None, eps=1e-7):
+        """K D: the part of the exact velocity Jacobian that the W-method's frozen kernel
+        leaves out, at fixed tension and traction (:func:`mechanics.kernel_derivative`);
+        with the subtraction K[Df] - (n . Df) K[n], the normals of the subtraction held."""
+        B = self.B
+        if self.pressure != "subtracted":
+            return kernel_derivative(B, self.r, self.z, self.Df, eps=eps,
+                                     directions=directions)
+        # as K[Df - p_0 n] - (p - p_0) K[n] with p_0 the rear pole's n . Df: both factors
+        # are then free of any uniform part, which the one-sided differences would
+        # otherwise amplify before it cancels
+        p = self.normal_traction()
+        both = kernel_derivative(B, self.r, self.z,
+                                 np.column_stack([self.Df - p[-1] * self.normal, self.normal]),
+                                 eps=eps, directions=directions)
+        return both[..., 0] - np.tile(p - p[-1], 2)[:, None] * both[..., 1]
 
     def stage_lu(self, c):
         """LU factors (and row scaling) of the saddle-point stage matrix for c = g h."""
@@ -171,7 +303,7 @@ class Frame:
         (docs/stability.md): the kernel's geometric derivative K V by m single-layer
         assemblies, the divergence's shape derivative D_u analytically."""
         B = self.B
-        KV = kernel_derivative(B, self.r, self.z, self.Df, directions=V)
+        KV = self.kernel_derivative(V)
         Du = divergence_shape_derivative(B, self.r, self.z, self.u)
         mu = self._solve_tension(np.hstack([self.Div @ KV, Du @ V]))
         m = V.shape[1]

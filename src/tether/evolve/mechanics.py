@@ -25,11 +25,13 @@ from ..surface.meridian import Meridian
 from .dual import Dual, apply, sqrt
 
 
-def shape_terms(B, r, z, gamma, bond, zref, with_jacobian=False):
+def shape_terms(B, r, z, gamma, bond, zref, with_jacobian=False, shift=0.0):
     """Traction jump Df = (Df_r, Df_z) on the grid and, optionally, its Jacobian.
 
-    ``gamma`` is held fixed; with ``with_jacobian`` the result carries d Df / d(r, z),
-    an array (2N, 2N) (columns [r; z]).  Returns a dict of grid fields.
+    ``gamma`` is held fixed; ``shift`` is a uniform normal traction c n added to Df (like
+    -Bo z_ref it drives no flow in the continuum; the frame's pressure gauge sets it).  With
+    ``with_jacobian`` the result carries d Df / d(r, z) at fixed gamma and shift, an array
+    (2N, 2N) (columns [r; z]).  Returns a dict of grid fields.
     """
     N = B.N
     if with_jacobian:
@@ -59,7 +61,7 @@ def shape_terms(B, r, z, gamma, bond, zref, with_jacobian=False):
     Q = rr * Hs
     lap = apply(B.VsDc1, Q) / (g * rho)
     gam_s = (B.Dc[1] @ gamma) / g
-    j_n = -2.0 * gamma * H + 2.0 * lap + 4.0 * H * (H * H - K) + bond * (zz - zref)
+    j_n = -2.0 * gamma * H + 2.0 * lap + 4.0 * H * (H * H - K) + bond * (zz - zref) + shift
     j_t = -gam_s
     n_r, n_z = z1 / g, -1.0 * r1 / g
     t_r, t_z = r1 / g, z1 / g
@@ -130,21 +132,30 @@ def grid_single_layer(B, S_gl):
 
 
 def grid_velocity(B, r, z, Df):
-    """S_g(r, z) Df: the grid velocity of the fixed grid traction Df on the shape (r, z).
+    """S_g(r, z) Df: the grid velocity of the fixed grid traction Df on the shape (r, z);
+    Df (2N,) or several tractions as the columns of (2N, m).
 
     Applied as products with vectors (traction to the GL nodes, single layer, back to the
     grid), not through the matrix S_g of :func:`grid_single_layer`: forming S_g costs
     O(N^3) against the assembly's O(N^2), and :func:`kernel_derivative` needs one velocity
     per direction (BENCHMARKS.md section 7, "The cost of a spectrum")."""
-    M = B.M
-    traction_gl = np.concatenate([B.Es0 @ Df[:B.N], B.Ec0 @ Df[B.N:]])
+    M, N = B.M, B.N
+    Df = np.asarray(Df)
+    cols = Df.reshape(2 * N, -1)
+    traction_gl = np.concatenate([B.Es0 @ cols[:N], B.Ec0 @ cols[N:]])
     u_gl = single_layer_matrix(meridian(B, r, z)) @ traction_gl
-    return np.concatenate([B.grid_from_gl(u_gl[:M]), B.grid_from_gl(u_gl[M:])])
+    u = np.empty_like(cols)
+    for j in range(cols.shape[1]):
+        u[:N, j] = B.grid_from_gl(u_gl[:M, j])
+        u[N:, j] = B.grid_from_gl(u_gl[M:, j])
+    return u.reshape(Df.shape)
 
 
 def kernel_derivative(B, r, z, Df, eps=1e-7, directions=None):
     """K = d(S_g(r, z) Df)/d(r, z) at fixed grid traction Df: (2N, 2N), columns [r; z];
-    with ``directions`` (2N, m) the product K D instead (m assemblies, not 2N).
+    with ``directions`` (2N, m) the product K D instead (m assemblies, not 2N).  With
+    several tractions, Df (2N, p), the result has a last axis of length p (one assembly
+    per column serves them all).
 
     One-sided differences with step ``eps`` (relative to the largest entry of a direction;
     one single-layer assembly per column): the single layer is smooth in the node
@@ -153,17 +164,27 @@ def kernel_derivative(B, r, z, Df, eps=1e-7, directions=None):
     N = B.N
     X0 = np.concatenate([r, z])
     u0 = grid_velocity(B, r, z, Df)
-    if directions is None:
-        K = np.empty((2 * N, 2 * N))
-        for j in range(2 * N):
-            X = X0.copy()
-            X[j] += eps
-            K[:, j] = (grid_velocity(B, X[:N], X[N:], Df) - u0) / eps
-        return K
-    KD = np.empty((2 * N, directions.shape[1]))
-    for j in range(directions.shape[1]):
-        d = directions[:, j]
+    D = np.eye(2 * N) if directions is None else directions
+    KD = np.empty((2 * N, D.shape[1]) + np.shape(Df)[1:])
+    for j in range(D.shape[1]):
+        d = D[:, j]
         step = eps / max(np.max(np.abs(d)), 1e-300)
         X = X0 + step * d
         KD[:, j] = (grid_velocity(B, X[:N], X[N:], Df) - u0) / step
     return KD
+
+
+def normal_rotation(B, r, z):
+    """R (N, 2N): dn = tau (R dX), the normal turning with the tangent,
+    R dX = (r_th dz_th - z_th dr_th) / g^2."""
+    r1, z1 = B.Ds[1] @ r, B.Dc[1] @ z
+    g2 = r1 * r1 + z1 * z1
+    return np.hstack([-(z1 / g2)[:, None] * B.Ds[1], (r1 / g2)[:, None] * B.Dc[1]])
+
+
+def normal_derivative(B, r, z):
+    """(dn_r/dX, dn_z/dX), each (N, 2N): dn = ((r_th dz_th - z_th dr_th) / g^2) tau."""
+    r1, z1 = B.Ds[1] @ r, B.Dc[1] @ z
+    g = np.sqrt(r1 * r1 + z1 * z1)
+    rot = normal_rotation(B, r, z)
+    return (r1 / g)[:, None] * rot, (z1 / g)[:, None] * rot

@@ -34,6 +34,8 @@ class EvolveSettings:
     max_steps: int = 1000000
     max_wall: float = float("inf")
     gauge: str = "none"         # "mean": fix Int gamma dA = 0 (only for an exact sphere)
+    pressure_gauge: str = "fit"  # the uniform normal traction removed from Df
+    #                             (tether.evolve.frame.PRESSURE_GAUGES)
     validate_every: int = 10    # self-intersection check every so many steps
     filter_order: int = 36      # exponential filter on r, z after remeshing (0: none)
     scheme: str = "ros2"        # time integrator: "ros2" or "ros34pw2" (tether.evolve.scheme)

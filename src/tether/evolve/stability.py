@@ -59,8 +59,8 @@ import scipy.linalg
 
 from ..steady.files import read_state
 from . import mechanics, remesh, spectral
-from .frame import Frame, gl_weights
-from .mechanics import divergence_shape_derivative  # noqa: F401 (part of this module's API)
+from .frame import DEFAULT_PRESSURE_GAUGE, Frame, gl_weights
+from .mechanics import divergence_shape_derivative, normal_derivative  # noqa: F401 (API)
 from .initial import initial_state
 from .settings import EvolveSettings
 
@@ -70,15 +70,6 @@ class StabilityError(ValueError):
 
 
 # ---------------------------------------------------------------------------- pieces
-def normal_derivative(B, r, z):
-    """(dn_r/dX, dn_z/dX), each (N, 2N): dn = ((r_th dz_th - z_th dr_th) / g^2) tau."""
-    N = B.N
-    r1, z1 = B.Ds[1] @ r, B.Dc[1] @ z
-    g = np.sqrt(r1 * r1 + z1 * z1)
-    rot = np.hstack([-(z1 / g ** 2)[:, None] * B.Ds[1], (r1 / g ** 2)[:, None] * B.Dc[1]])
-    return (r1 / g)[:, None] * rot, (z1 / g)[:, None] * rot
-
-
 def normal_matrix(n_r, n_z):
     """N (2N, N): the normal displacement zeta -> dX = [n_r zeta; n_z zeta]."""
     return np.vstack([np.diag(n_r), np.diag(n_z)])
@@ -176,7 +167,8 @@ def remesh_derivative(B, X, directions, settings=None, eps=1e-7):
 GAUGES = ("normal", "remeshed")
 
 
-def linearise(B, r, z, bond, full=False, gauge="normal", tension_gauge="none", eps=1e-7):
+def linearise(B, r, z, bond, full=False, gauge="normal", tension_gauge="none", eps=1e-7,
+              pressure=DEFAULT_PRESSURE_GAUGE, zref=0.0, shift=0.0):
     """The Jacobian of the grid velocity V(X) about the shape (r, z) (module docstring).
 
     ``gauge``: how a normal displacement zeta of the shape is put on the grid: "normal"
@@ -184,13 +176,17 @@ def linearise(B, r, z, bond, full=False, gauge="normal", tension_gauge="none", e
     shape on the grid that the time stepper's re-equidistribution gives it).
     ``full``: also the 2N x 2N exact Jacobian J (2N kernel-derivative columns instead of
     N).  ``tension_gauge="mean"`` fixes the mean tension (needed on an exact sphere,
-    where a constant tension carries no velocity)."""
+    where a constant tension carries no velocity).  ``pressure``: the frame's pressure
+    gauge (:data:`tether.evolve.frame.PRESSURE_GAUGES`); ``zref``, ``shift``: the
+    hydrostatic reference height and a uniform normal traction put in Df before the gauge
+    (:class:`tether.evolve.frame.Frame`; with a gauge other than "none" they change
+    nothing)."""
     if gauge not in GAUGES:
         raise StabilityError(f"gauge must be one of {GAUGES}, got {gauge!r}")
     seconds = {}
     t0 = time.perf_counter()
     N = B.N
-    fr = Frame(B, r, z, bond, 0.0, tension_gauge)
+    fr = Frame(B, r, z, bond, zref, tension_gauge, pressure=pressure, shift=shift)
     d = fr.diagnostics()
     U = d["velocity"]
     terms = fr.terms0
@@ -209,11 +205,11 @@ def linearise(B, r, z, bond, full=False, gauge="normal", tension_gauge="none", e
     seconds["frozen"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if full:
-        K = mechanics.kernel_derivative(B, r, z, fr.Df, eps=eps)
+        K = fr.kernel_derivative(eps=eps)
         J = W + project(K) - fr.SgT @ solve(Du)
         JD = J @ D
     else:
-        KD = mechanics.kernel_derivative(B, r, z, fr.Df, eps=eps, directions=D)
+        KD = fr.kernel_derivative(D, eps=eps)
         J = None
         JD = W @ D + project(KD) - fr.SgT @ solve(Du @ D)
     seconds["kernel_derivative"] = time.perf_counter() - t0
@@ -373,7 +369,8 @@ def check_grid(N, q=8):
                              f"multiple of {q}")
 
 
-def stationary_stability(path, N, count=8, full=False, gauge="normal"):
+def stationary_stability(path, N, count=8, full=False, gauge="normal",
+                         pressure=DEFAULT_PRESSURE_GAUGE):
     """Everything for one state file and grid size: dict with the shape spectrum (and
     the full/frozen spectra with ``full``), the state's residual on this grid, costs."""
     check_grid(N)
@@ -381,9 +378,9 @@ def stationary_stability(path, N, count=8, full=False, gauge="normal"):
     st = read_state(path)
     delta, bond = float(st.delta), float(st.bond)
     B, r, z, move = state_on_grid(path, delta, N)
-    lin = linearise(B, r, z, bond, full=full, gauge=gauge)
+    lin = linearise(B, r, z, bond, full=full, gauge=gauge, pressure=pressure)
     sh = shape_spectrum(lin, count)
-    out = dict(N=N, delta=delta, bo=bond, gauge=gauge, velocity=lin.U,
+    out = dict(N=N, delta=delta, bo=bond, gauge=gauge, pressure=pressure, velocity=lin.U,
                comoving=lin.comoving, remesh_residual=move, shape=sh,
                seconds=dict(lin.seconds))
     t1 = time.perf_counter()

@@ -72,7 +72,7 @@ import numpy as np
 from .. import scene
 from ..surface.meridian import MeridianError
 from . import control
-from .frame import Frame, centroid
+from .frame import PRESSURE_GAUGES, Frame, centroid
 from .mechanics import meridian, shape_terms
 from .record import HISTORY
 from .remesh import remesh, resolution_tail
@@ -80,6 +80,10 @@ from .scheme import SCHEMES
 from .settings import EvolveError, EvolveSettings
 from .spectral import basis
 
+# steps between recomputations of the "fit" pressure gauge's weights (Evolver._fit_weights)
+FIT_WEIGHTS_EVERY = 10
+# accepted steps on one grid after which the slow-growth guard judges (Evolver._watch_tail)
+TREND_ARMED = 5
 # what a failed stage raises: the trial is then retried with a smaller step
 STAGE_FAILURES = (EvolveError, np.linalg.LinAlgError, MeridianError, ValueError)
 
@@ -88,12 +92,15 @@ STAGE_FAILURES = (EvolveError, np.linalg.LinAlgError, MeridianError, ValueError)
 class Trial:
     """Outcome of one trial step: the new grid values and the normalised error estimate
     (err <= 1 passes), or why it is rejected regardless of err (``failure``: the stage
-    failed; ``guard``: the spectral-tail guard fired)."""
+    failed; ``guard``: the spectral-tail guard fired); ``tail``, the spectral tail of the
+    new grid values, and ``remeshed``, the grid (r, z) the step hands on, when remeshed."""
 
     X: np.ndarray = None
     err: float = np.inf
     failure: str = ""
     guard: bool = False
+    tail: float = np.nan
+    remeshed: tuple = None
 
     @property
     def passes(self):
@@ -134,9 +141,13 @@ class Evolver:
             raise ValueError(f"scheme must be one of {sorted(SCHEMES)}, got "
                              f"{self.settings.scheme!r}")
         self.scheme = SCHEMES[self.settings.scheme]
+        if self.settings.pressure_gauge not in PRESSURE_GAUGES:
+            raise ValueError(f"pressure_gauge must be one of {PRESSURE_GAUGES}, got "
+                             f"{self.settings.pressure_gauge!r}")
         self.exponent = -1.0 / self.scheme.estimate_order
         self._modes = None          # (steps, N, deflation) of the last positive_modes()
         self._tails = []            # (N, tail) of the last accepted steps (_watch_tail)
+        self._weights = (0, 0, None)  # (steps, N, weights) of the "fit" gauge
         self.trend_caps = 0
 
     def basis(self, N=None):
@@ -149,22 +160,41 @@ class Evolver:
         if self._frame is None:
             st = self.state
             self._frame = Frame(self.basis(), st.r, st.z, self.bond, 0.0, self.settings.gauge,
-                                jacobian_correction=self.jacobian_correction)
+                                jacobian_correction=self.jacobian_correction,
+                                pressure=self.settings.pressure_gauge,
+                                gauge_weights=self._fit_weights())
+            if self._frame.pressure == "fit" and self._weights[2] is None:
+                self._weights = (st.steps, st.N, self._frame.gauge_weights)
             self._frame.deflation = self._deflation(self._frame)
             d = self._frame.diagnostics()
             self.last_diag = d
             self._record(d)
         return self._frame
 
+    def _fit_weights(self):
+        """The "fit" gauge's weights (Frame.fit_weights, a dense product of the size of the
+        W-method's Jacobian) are computed anew every ``FIT_WEIGHTS_EVERY`` steps and at
+        every change of N, and reused in between: any weights with sum 1 define a gauge
+        (the velocity does not depend on it), and the best ones move slowly with the
+        shape.  None: compute them in this frame."""
+        st = self.state
+        steps, N, weights = self._weights
+        if weights is None or N != st.N or st.steps - steps >= FIT_WEIGHTS_EVERY:
+            self._weights = (st.steps, st.N, None)
+            return None
+        return weights
+
     def _watch_tail(self, N, tail, h):
         """The slow form of the stability guard: a spectral tail that has grown by more than
         ``control.TREND_GROWTH`` over the last ``trend_steps`` accepted steps at the same N
-        caps the steps (StepCap) before the grid adaptation mistakes the growth for
-        under-resolution and refines without end."""
+        (judged from ``TREND_ARMED`` of them on, so that it watches a grid soon after a
+        refinement too) caps the steps (StepCap) before the grid adaptation mistakes the
+        growth for under-resolution and refines without end."""
         if self._tails and self._tails[-1][0] != N:
             self._tails = []
         self._tails = (self._tails + [(N, tail)])[-self.scheme.trend_steps:]
-        if control.trend_fires([t for _, t in self._tails], self.scheme.trend_steps,
+        if control.trend_fires([t for _, t in self._tails],
+                               min(TREND_ARMED, self.scheme.trend_steps),
                                self.settings.tail_max):
             self.trend_caps += 1
             self.cap.tighten(h)
@@ -229,6 +259,10 @@ class Evolver:
         return (d["rigid_residual"] <= s.stat_tol * max(abs(d["velocity"]), 1.0)
                 and d["shape_rate"] <= s.stat_rate)
 
+    @staticmethod
+    def _tail(B, r, z):
+        return resolution_tail(B, r, z, shape_terms(B, r, z, np.zeros(B.N), 0.0, 0.0)["H"])
+
     def trial(self, fr, X0, h, tail0):
         """One trial step of size h from the frame ``fr`` (grid values X0, spectral tail
         ``tail0`` of its H): a :class:`Trial`."""
@@ -239,7 +273,9 @@ class Evolver:
         try:
             Xn, e = self.scheme.step(
                 lambda v: fr.stage_solve(c, v),
-                lambda X: Frame(B, X[:N], X[N:], self.bond, 0.0, s.gauge).u, X0, h, fr.u)
+                lambda X: Frame(B, X[:N], X[N:], self.bond, 0.0, s.gauge,
+                                pressure=s.pressure_gauge,
+                                gauge_weights=fr.gauge_weights).u, X0, h, fr.u)
             err = np.max(np.abs(e[:N] * fr.terms0["n_r"] + e[N:] * fr.terms0["n_z"])) / s.tol
             if not (np.all(np.isfinite(Xn)) and np.isfinite(err)):
                 raise EvolveError("non-finite stage")
@@ -252,7 +288,21 @@ class Evolver:
             guard = s.fixed_dt <= 0 and control.guard_fires(tail_n, tail0, s.tail_max)
         except STAGE_FAILURES as exc:
             return Trial(failure=str(exc))
-        return Trial(X=Xn, err=err, guard=guard)
+        tr = Trial(X=Xn, err=err, guard=guard, tail=tail_n)
+        if s.remesh and s.fixed_dt <= 0 and tr.passes:
+            # the guard also looks at the grid the step hands on: after a long step the
+            # re-equidistribution can multiply the grid-scale content (measured: x 12 in
+            # one step at h = 4e-2 on the Fig. 1 tether, where the step itself added
+            # x 1.6), which the next step's guard would take as its starting point
+            r2, z2 = remesh(B, Xn[:N], Xn[N:], s, tail_n)
+            tr.remeshed = (r2, z2)
+            if len(r2) == N and control.guard_fires(self._tail(B, r2, z2), tail0, s.tail_max):
+                # ... unless remeshing the start itself does that (the first remeshing on a
+                # new N: not the step's doing, and no shorter step would avoid it)
+                r0, z0 = remesh(B, X0[:N], X0[N:], s, tail0)
+                tr.guard = control.guard_fires(self._tail(B, r2, z2),
+                                               max(tail0, self._tail(B, r0, z0)), s.tail_max)
+        return tr
 
     def step(self, t_limit=np.inf):
         """One accepted step (with retries); returns the step size taken."""
@@ -299,10 +349,13 @@ class Evolver:
                 st.dt = min(st.dt, h)
         r, z = tr.X[:N], tr.X[N:]
         if s.remesh:
-            tail = resolution_tail(B, r, z, shape_terms(B, r, z, np.zeros(N), 0, 0)["H"])
+            if tr.remeshed is None:
+                tr.tail = resolution_tail(B, r, z, shape_terms(B, r, z, np.zeros(N), 0,
+                                                               0)["H"])
+                tr.remeshed = remesh(B, r, z, s, tr.tail)
             if self.scheme.trend_steps and s.fixed_dt <= 0:
-                self._watch_tail(N, tail, h)
-            r, z = remesh(B, r, z, s, tail)
+                self._watch_tail(N, tr.tail, h)
+            r, z = tr.remeshed
         # keep the centroid at z = 0
         Bn = self.basis(len(r))
         zc = centroid(Bn, meridian(Bn, r, z))
