@@ -1,13 +1,14 @@
 """The Fig. 1 run to t = 1 in each pressure gauge of the time stepper, in turn on one machine.
 
 Usage: python benchmarks/fig1_pressure_gauge.py --out OUT.json [--md OUT.md]
-           [--gauges rear,none] [--workdir DIR]
+           [--variants fit,fit:0,rear,none] [--workdir DIR]
 
 The command of rule `evolve_fig1` with the Fig. 1 settings (Delta = 0.97, Bo = 490 from
 the prolate spheroid, --scheme ros34pw2 --tol 5e-6 --filter-order 16 --t-end 1, the nine
 snapshot times of config/config.yaml, one thread: OMP_NUM_THREADS=1 and its kin set in
-the child's environment as the workflow sets them) is run once per --pressure-gauge, each
-as a fresh process; CPU seconds are the operating system's user + system time of the
+the child's environment as the workflow sets them) is run once per variant, in turn, each
+as a fresh process: a variant is a --pressure-gauge, with ":K" for --deflate-every K (the
+stage matrix's correction on W's positive modes; default: the scheme's, every 10 steps); CPU seconds are the operating system's user + system time of the
 finished child (the wall time is recorded too, but on a shared machine only the CPU time
 measures the run).
 
@@ -40,19 +41,23 @@ THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"
                     "NUMBA_NUM_THREADS")
 
 
-def one_run(gauge, out):
+def one_run(variant, out):
+    gauge, _, deflate = variant.partition(":")
+    extra = ["--deflate-every", deflate] if deflate else []
     env = {**os.environ, **{k: "1" for k in THREAD_VARIABLES}}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run(["tether", "evolve", *CASE, "--pressure-gauge", gauge, "--out", str(out)],
-                   env=env, check=True)
+    subprocess.run(["tether", "evolve", *CASE, "--pressure-gauge", gauge, *extra,
+                    "--out", str(out)], env=env, check=True)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     with h5py.File(out, "r") as f:
         a = f.attrs
         h = {k: f["history"][k][()] for k in ("time", "dt", "n_grid", "tail")}
-        row = dict(gauge=gauge, cpu_seconds=cpu, wall_seconds=wall,
+        row = dict(variant=variant, gauge=gauge,
+                   deflate_every=int(deflate) if deflate else None,
+                   cpu_seconds=cpu, wall_seconds=wall,
                    steps=int(a["steps"]), rejected=int(a["rejected_steps"]),
                    max_n_grid=int(np.max(h["n_grid"])), velocity=float(a["velocity"]),
                    area_drift=float(a["area_drift"]), volume_drift=float(a["volume_drift"]),
@@ -76,20 +81,24 @@ def markdown(res):
     lines = ["The Fig. 1 run (Delta = 0.97, Bo = 490, prolate start, ros34pw2, tol 5e-6, "
              "filter order 16, nine snapshot times) to t = 1 in each pressure gauge, in turn, "
              "one thread (`benchmarks/fig1_pressure_gauge.py`, " + res["version"] + ").",
-             f"Load average (1, 5, 15 min) before: "
+             "Load average (1, 5, 15 min) before: "
              + ", ".join(f"{x:.1f}" for x in res["load_average_before"]) + "; after: "
              + ", ".join(f"{x:.1f}" for x in res["load_average_after"])
              + f" on {res['cores']} cores.", "",
-             "| pressure gauge | CPU s | wall s | steps | rejected | N (max) | U(1) | "
+             "| pressure gauge | deflation of W's positive modes | CPU s | wall s | steps | "
+             "rejected | N (max) | U(1) | "
              "area drift | volume drift | max div_s u |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in res["runs"]:
-        lines.append(f"| {r['gauge']} | {r['cpu_seconds']:.0f} | {r['wall_seconds']:.0f} | "
+        defl = ("every 10 steps" if r["deflate_every"] is None else
+                "never" if r["deflate_every"] == 0 else f"every {r['deflate_every']} steps")
+        lines.append(f"| {r['gauge']} | {defl} | {r['cpu_seconds']:.0f} | "
+                     f"{r['wall_seconds']:.0f} | "
                      f"{r['steps']} | {r['rejected']} | {r['max_n_grid']} | "
                      f"{r['velocity']:.6f} | {r['area_drift']:.1e} | {r['volume_drift']:.1e} | "
                      f"{r['max_divergence']:.0e} |")
     lines += ["", "Steps per window of time (median step, largest N, largest spectral tail):", "",
-              "| t | " + " | ".join(r["gauge"] for r in res["runs"]) + " |",
+              "| t | " + " | ".join(r["variant"] for r in res["runs"]) + " |",
               "|---|" + "---|" * len(res["runs"])]
     for k, (lo, hi) in enumerate(zip(WINDOWS[:-1], WINDOWS[1:])):
         cells = []
@@ -105,20 +114,20 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", required=True)
     ap.add_argument("--md", default=None)
-    ap.add_argument("--gauges", default="rear,none")
+    ap.add_argument("--variants", default="fit,fit:0,rear,none")
     ap.add_argument("--workdir", default=None, help="where the run files go (default: "
                     "beside --out, in fig1_pressure_gauge_runs/)")
     args = ap.parse_args(argv)
-    gauges = [g for g in args.gauges.split(",") if g]
-    if not gauges:
-        ap.error("--gauges must name at least one pressure gauge")
+    variants = [v for v in args.variants.split(",") if v]
+    if not variants:
+        ap.error("--variants must name at least one pressure gauge")
     work = Path(args.workdir or Path(args.out).with_name("fig1_pressure_gauge_runs"))
     work.mkdir(parents=True, exist_ok=True)
     load_before = list(os.getloadavg())
     rows = []
-    for gauge in gauges:
-        row = one_run(gauge, work / f"{gauge}.h5")
-        print(f"[fig1_pressure_gauge] {gauge}: {row['cpu_seconds']:.0f} CPU s, "
+    for variant in variants:
+        row = one_run(variant, work / f"{variant.replace(':', '_')}.h5")
+        print(f"[fig1_pressure_gauge] {variant}: {row['cpu_seconds']:.0f} CPU s, "
               f"{row['steps']} steps, U(1) = {row['velocity']:.8f}", file=sys.stderr,
               flush=True)
         rows.append(row)

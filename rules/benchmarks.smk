@@ -10,6 +10,7 @@ rule benchmarks:
         f"{OUT}/figures/evolve_work_precision.pdf",
         f"{OUT}/benchmarks/blas_threads.csv",
         f"{OUT}/benchmarks/fig1_schemes.json",
+        f"{OUT}/benchmarks/fig1_pressure_gauge.json",
         f"{OUT}/benchmarks/step_profile.json",
         f"{OUT}/benchmarks/kernel_derivative_cost.csv",
         f"{OUT}/figures/continuation_reach.pdf",
@@ -151,6 +152,29 @@ rule fig1_schemes:
         ENV
     shell:
         "python benchmarks/fig1_schemes.py --busy --out {output.json} --md {output.md} "
+        "--workdir {params.runs} 2> {log}"
+
+
+rule fig1_pressure_gauge:
+    """The Fig. 1 run to t = 1 in the pressure gauges of the time stepper (fit with and
+    without the deflation of W's positive modes, rear, none), in turn, one thread each; it
+    asks for both cores so that no other job runs beside it (about 20 CPU minutes)."""
+    output:
+        json=f"{OUT}/benchmarks/fig1_pressure_gauge.json",
+        md=f"{OUT}/benchmarks/fig1_pressure_gauge.md",
+    params:
+        runs=f"{OUT}/benchmarks/fig1_pressure_gauge_runs",
+    log:
+        f"{LOGS}/fig1_pressure_gauge.log",
+    benchmark:
+        f"{RUNTIME}/fig1_pressure_gauge.tsv"
+    threads: 2
+    resources:
+        runtime=90,
+    conda:
+        ENV
+    shell:
+        "python benchmarks/fig1_pressure_gauge.py --out {output.json} --md {output.md} "
         "--workdir {params.runs} 2> {log}"
 
 

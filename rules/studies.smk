@@ -10,6 +10,7 @@ rule studies:
         f"{OUT}/benchmarks/exact_jacobian_probe.json",
         f"{OUT}/benchmarks/frozen_jacobian_modes.json",
         f"{OUT}/benchmarks/stepper_variants.json",
+        f"{OUT}/benchmarks/pressure_gauge.json",
         [f"{OUT}/benchmarks/long_time_comparison.json", f"{OUT}/figures/long_time.pdf"]
         if LONG_TIME else [],
         f"{OUT}/figures/stability_spectra.pdf",
@@ -95,6 +96,36 @@ rule frozen_jacobian_modes:
         ENV
     shell:
         "python studies/frozen_jacobian_modes.py --evolve {input} --out {output} 2> {log}"
+
+
+rule pressure_gauge:
+    """The pressure gauges side by side: W along the Fig. 1 run, the exact-Jacobian spectra
+    at (0.93, 304) and (0.97, 300), W at (0.97, 490), the stepper from the displaced pear
+    (about 40 CPU minutes)."""
+    input:
+        evolve=f"{OUT}/evolve/fig1.h5",
+        states=[state(0.93, 304), state(0.97, 300), state(0.97, 490)],
+        script="studies/pressure_gauge.py",
+    output:
+        json=f"{OUT}/benchmarks/pressure_gauge.json",
+        md=f"{OUT}/benchmarks/pressure_gauge.md",
+    params:
+        # the states' directory (d<Delta>/bo<Bo>.h5 below it), from the first state's path
+        states=lambda wildcards, input: os.path.dirname(os.path.dirname(input.states[0])),
+        parts=f"{OUT}/benchmarks/pressure_gauge_parts",
+    log:
+        f"{LOGS}/pressure_gauge.log",
+    benchmark:
+        f"{RUNTIME}/pressure_gauge.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=120,
+    conda:
+        ENV
+    shell:
+        "python {input.script} --evolve {input.evolve} --states {params.states} "
+        "--parts {params.parts} --out {output.json} --md {output.md} 2> {log}"
 
 
 rule stepper_variants:

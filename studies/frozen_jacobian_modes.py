@@ -10,7 +10,8 @@ above 10 (Frame.positive_modes) with where their eigenvector peaks, the exact Ja
 rate along each mode, w . J v with J = W + P K - S T A^-1 D_u (Frame.mode_rates: K by
 single-layer assemblies along v), and the steps h* = 1 / (gamma lam) at which the stage
 matrix I - gamma h W of ROS2 and of ROS34PW2 is singular (docs/dynamics.md, "A third-order
-stepper").
+stepper").  In the centroid pressure gauge (``PRESSURE = "none"``: Df with Bo z n, z from the
+centroid); studies/pressure_gauge.py has W along the same run in every gauge.
 """
 import os
 
@@ -32,13 +33,14 @@ from tether.evolve.frame import Frame  # noqa: E402
 from tether.evolve.scheme import SCHEMES  # noqa: E402
 
 LAM_MIN = 10.0
+PRESSURE = "none"
 
 
 def snapshot_modes(r, z, bond, settings):
     t0 = time.perf_counter()
     N = len(r)
     B = spectral.basis(N, settings.get("q", 8), settings.get("n", 16))
-    fr = Frame(B, r, z, bond, 0.0)
+    fr = Frame(B, r, z, bond, 0.0, pressure=PRESSURE)
     modes = fr.positive_modes(LAM_MIN, count=6)
     rows = []
     if modes is not None:

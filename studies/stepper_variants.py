@@ -20,6 +20,9 @@ the end against the run's own U there, the area drift over the window, the step-
 jitter of U (the standard deviation of its second differences over the accepted steps,
 relative to |U|; changes of the step size contribute to it too) and of the shape-change
 rate (the same for its first differences, relative to its mean), wall seconds.
+
+All in the centroid pressure gauge (``pressure_gauge = "none"``), whose W has the large
+positive mode these treatments are about (docs/dynamics.md, "The pressure gauge").
 """
 import os
 
@@ -49,7 +52,7 @@ VARIANTS = {"none": dict(deflate_every=0), "reflect": dict(deflate="reflect"),
 def run_window(f, t0, t1, variant):
     a = f.attrs
     s = EvolveSettings(**json.loads(a["settings"]))
-    s = replace(s, scheme="ros34pw2", N_max=704, deflate_every=10)
+    s = replace(s, scheme="ros34pw2", N_max=704, deflate_every=10, pressure_gauge="none")
     s = replace(s, **VARIANTS[variant])
     snaps = {round(float(g.attrs["time"]), 12): g for _, g in f["snapshots"].items()}
     g = snaps[round(t0, 12)]

@@ -149,7 +149,6 @@ def test_fit_gauge_is_the_least_squares_shift(prolate):
     # the follower term of the normal traction in W: any other c makes it larger
     from tether.evolve.mechanics import normal_derivative
     B, r, z, bond = prolate
-    N = B.N
     fr = Frame(B, r, z, bond, 0.0, pressure="fit")
     assert abs(np.sum(fr.gauge_weights) - 1.0) < 1e-12
     dnr, dnz = normal_derivative(B, r, z)

@@ -200,3 +200,30 @@ def test_positive_modes_are_eigenpairs_of_w(prolate):
     # the frozen W keeps div_s u = 0: its range is divergence-free at the grid nodes
     assert np.max(np.abs(fr.Div @ W)) <= 1e-8 * scale
     assert fr.positive_modes(lam_min=1e12) is None
+
+
+def test_kernel_derivative_of_several_tractions_is_each_ones(prolate):
+    # one assembly per column serves several tractions: the same as one at a time, to the
+    # rounding of the products divided by the step (matrix against vector products)
+    B, r, z, Df, u = prolate
+    N = B.N
+    other = 3.0 * np.concatenate([r, z])
+    D = np.column_stack([np.concatenate([r, z]), np.concatenate([np.zeros(N), z])])
+    both = kernel_derivative(B, r, z, np.column_stack([Df, other]), directions=D)
+    assert both.shape == (2 * N, 2, 2)
+    for k, traction in enumerate((Df, other)):
+        one = kernel_derivative(B, r, z, traction, directions=D)
+        assert np.max(np.abs(both[..., k] - one)) < 1e-7 * np.max(np.abs(one))
+
+
+def test_stage_solve_is_the_w_method_stage_of_w(prolate):
+    # stage_solve solves (I - c W) k = v, W = P Z the frozen-kernel Jacobian, through the
+    # saddle-point system with the tension increment
+    B, r, z, _, _ = prolate
+    N = B.N
+    fr = Frame(B, r, z, 50.0, 0.0)
+    W = fr.frozen_jacobian()
+    v = np.random.default_rng(3).standard_normal(2 * N)
+    for c in (2e-3, 1e-1):
+        k = fr.stage_solve(c, v)
+        assert np.allclose((np.eye(2 * N) - c * W) @ k, v, rtol=0, atol=1e-9 * np.abs(v).max())
