@@ -129,7 +129,8 @@ CASES = (
     + _numbers(PANELS, "--dt-max", NON_FINITE + ["0", "2e6"], ("--dt-max", "(0, 1e+06]"))
     + [(f"evolve panels with {opt}", _opt(PANELS, opt, value), (opt, "--discretisation grid"))
        for opt, value in (("--grid", "64"), ("--max-grid", "640"), ("--filter-order", "16"),
-                          ("--scheme", "ros2"), ("--deflate-every", "5"))]
+                          ("--scheme", "ros2"), ("--deflate-every", "5"),
+                          ("--pressure-gauge", "rear"))]
     + _numbers(EVOLVE, "--discretisation", ["fourier", "", "Panels"],
                ("--discretisation", "grid", "panels"))
 )

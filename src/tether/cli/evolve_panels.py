@@ -17,7 +17,7 @@ from pathlib import Path
 from .common import InputError, set_threads
 
 #: options of the Fourier-grid stepper only (their defaults are applied by tether.cli.evolve)
-GRID_ONLY = ("grid", "max_grid", "filter_order", "scheme", "deflate_every")
+GRID_ONLY = ("grid", "max_grid", "filter_order", "scheme", "deflate_every", "pressure_gauge")
 
 
 def check_arguments(args):
