@@ -110,3 +110,30 @@ def test_readme_results_table_quotes_the_committed_table():
             f"{table.bo.min():g}-{table.bo.max():g})") in readme
     assert (f"the {len(table)} stationary states of {table.delta.nunique()} continuation "
             "chains") in readme
+
+
+def fig1_row(status, spectra):
+    """The README's Fig. 1 cell, from the run to rest's status and the stability study."""
+    rows = {r["quantity"]: r for r in status["end_state"]}
+    shape = max(rows[k]["relative_difference"]
+                for k in ("tether_radius", "tether_length", "daughter_radius"))
+    case = next(c for c in spectra["cases"]
+                if (c["delta"], c["bo"]) == (status["delta"], status["bo"]))
+    verdict = "converged" if case["convergence"]["converged"] else "not converged"
+    passes = ("passes the stationarity test" if status["stationary"] else
+              "has not passed the stationarity test")
+    return (f"the tether forms by t ~ 0.1; on the collocation panels the run from the "
+            f"prolate shape {passes} at t = {status['final_time']:.4g} after "
+            f"{status['steps']} steps, its U within "
+            f"{rows['velocity']['relative_difference']:.1e} of tether steady's and r, L, R2 "
+            f"within {shape:.1e}; it closes in with an e-folding time of "
+            f"{status['closing_in']['velocity_gap_efold']:.4g}, the slowest mode of the "
+            f"linearisation has -1/lambda = {-1.0 / case['slowest'][0]:.4g} ({verdict} to "
+            f"1 % over {len(case['rows'])} resolutions)")
+
+
+def test_readme_fig1_row_quotes_the_run_to_rest_and_the_stability_study():
+    status = json.loads((FULL / "evolve" / "fig1_rest_status.json").read_text())
+    spectra = json.loads((FULL / "stability" / "spectra.json").read_text())
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert fig1_row(status, spectra) in readme, fig1_row(status, spectra)
