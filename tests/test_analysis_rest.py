@@ -63,3 +63,9 @@ def test_the_page_says_where_the_run_ended_and_what_it_met():
     assert "| U | 1 | 1 | 0.0e+00 | 1e-05 | yes |" in page
     assert "e-folding time of abs(U / U_steady - 1) 50, the slowest mode's -1/lambda 50" in page
     assert f"after t = 20, {int(np.sum(h['time'] > 20))} steps" in page
+
+
+def test_the_co_moving_velocity_is_relative_to_u_for_both_discretisations():
+    assert rest.relative_comoving(dict(comoving=9.0, velocity=-90.0)) == pytest.approx(0.1)
+    assert rest.relative_comoving(dict(comoving=0.5, velocity=-0.2)) == pytest.approx(0.5)
+    assert rest.relative_comoving(dict(residual=1e-4, velocity=-90.0)) == 1e-4

@@ -50,3 +50,13 @@ def test_the_walk_sees_nested_and_list_keys():
     assert {"steady.mesh_tol", "chains[].bo", "fig3.bottom.delta",
             "benchmarks.evolve_hard.cases[].t_end"} <= keys
     assert set(config_keys({"a": [{"b": 1}], "c": {"d": 2}})) == {"a", "a[].b", "c", "c.d"}
+
+
+def test_the_committed_parameter_table_is_what_the_schema_gives():
+    from tether.config_table import parameter_table
+
+    configs = {name: yaml.safe_load((ROOT / "config" / name).read_text()) for name in CONFIGS}
+    table = "\n".join(parameter_table(SCHEMA, configs)) + "\n"
+    assert (ROOT / "config" / "parameters.md").read_text() == table, (
+        "rerun: python -m tether.config_table config/schema.yaml config/parameters.md "
+        "config/config.yaml config/ci.yaml")

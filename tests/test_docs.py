@@ -88,7 +88,8 @@ def test_every_included_generated_file_is_quoted_as_it_is():
     files' text: rewrite them with python -m tether.analysis.markdown PAGE."""
     from tether.analysis.markdown import include_files, included
 
-    pages = [ROOT / "README.md", ROOT / "BENCHMARKS.md", *sorted((ROOT / "docs").glob("*.md"))]
+    pages = [ROOT / "README.md", ROOT / "BENCHMARKS.md", ROOT / "config" / "README.md",
+             *sorted((ROOT / "docs").glob("*.md"))]
     stale = [f"{page.relative_to(ROOT)}: {path}" for page in pages
              for path, text in included(page.read_text())
              if include_files(f"<!-- include {path} -->\n{text}"

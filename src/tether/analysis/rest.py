@@ -97,6 +97,15 @@ def slowest_mode(spectra, delta, bo):
     return None
 
 
+def relative_comoving(run):
+    """The run's final co-moving velocity relative to |U|, as its stationarity test
+    measures it: a panel run stores max |w| (``comoving``) and the test divides by
+    max(|U|, 1); a grid run stores the ratio (``residual``)."""
+    if "comoving" in run:
+        return float(run["comoving"]) / max(abs(float(run["velocity"])), 1.0)
+    return float(run.get("residual", np.nan))
+
+
 def summary(run_path, steady_path, formation_path=None, spectra=None):
     run, hist = read(run_path)
     steady, _ = read(steady_path)
@@ -106,7 +115,7 @@ def summary(run_path, steady_path, formation_path=None, spectra=None):
                final_time=float(run["final_time"]), stationary=bool(run["stationary"]),
                complete=bool(run.get("complete", False)), steps=int(run["steps"]),
                rejected_steps=int(run["rejected_steps"]),
-               comoving=float(run.get("comoving", run.get("residual", np.nan))),
+               comoving=relative_comoving(run),
                shape_rate=float(run["shape_rate"]),
                area_drift=float(np.max(np.abs(hist["area_rel_error"]))),
                volume_drift=float(np.max(np.abs(hist["volume_rel_error"]))),
