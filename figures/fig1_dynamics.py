@@ -6,9 +6,10 @@ Usage: python figures/fig1_dynamics.py OUT.pdf OUT.png EVOLVE.h5 STEADY.h5
            [--rest REST.h5] [--times T1,T2,...] [--spectrum SPECTRUM.json]
            [--relative-velocity]
 
-EVOLVE.h5 is a run of `tether evolve` (the formation; either discretisation), REST.h5 its
-continuation on the panels toward rest (`--discretisation panels --initial EVOLVE.h5`);
-their histories and snapshots are drawn as one run.  Top: shapes to scale, side by side
+EVOLVE.h5 is a run of `tether evolve` from the prolate shape (the formation), REST.h5 a run
+of the same case to rest (`--discretisation panels`): with --rest the shapes and histories
+drawn are REST.h5's, and EVOLVE.h5's velocity is drawn dashed over its own times, the check
+of the other discretisation.  Top: shapes to scale, side by side
 (front pole at the bottom); the last one in red is the stationary solution of
 `tether steady`.  Bottom, against time on a log axis: the settling velocity U, its distance
 to the stationary value |U / U_steady - 1| with the slowest mode of the linearised
@@ -23,6 +24,7 @@ import json
 
 import h5py
 import numpy as np
+from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
 
 from _common import draw_shape, plt, read_profile, save
 
@@ -41,22 +43,6 @@ def read_run(path):
 COLUMNS = ("time", "velocity", "min_radius", "shape_rate")
 
 
-def joined(runs):
-    """One history and one list of snapshots from runs in time order: a later run's rows
-    and snapshots replace an earlier run's from its own start on."""
-    hist = {k: np.array([]) for k in COLUMNS}
-    snaps = []
-    for _, s, h in runs:
-        n = len(h["time"])
-        start = h["time"][0] if n else np.inf
-        keep = hist["time"] < start
-        for k in COLUMNS:
-            hist[k] = np.concatenate([hist[k][keep], h.get(k, np.full(n, np.nan))])
-        start_s = s[0][0] if s else np.inf
-        snaps = [x for x in snaps if x[0] < start_s - 1e-12] + s
-    return hist, snaps
-
-
 def slowest_mode(path, delta, bo):
     """(lambda, tau) of the slowest mode at (delta, bo) from the stability study's JSON
     on its finest mesh, or None."""
@@ -71,9 +57,9 @@ def slowest_mode(path, delta, bo):
 
 def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
          relative_velocity=False):
-    runs = [read_run(evolve)] + ([read_run(rest)] if rest else [])
-    attrs = runs[-1][0]
-    hist, snaps = joined(runs)
+    formation = read_run(evolve)
+    attrs, snaps, hist = read_run(rest) if rest else formation
+    hist = {k: hist.get(k, np.full(len(hist["time"]), np.nan)) for k in COLUMNS}
     if times:
         all_t = np.array([t for t, _, _ in snaps])
         keep = sorted({int(np.argmin(np.abs(all_t - t))) for t in times} | {len(snaps) - 1})
@@ -99,16 +85,15 @@ def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
     title = (f"$\\Delta$ = {attrs['delta']:g}, Bo = {attrs['bo']:g}: settling from a prolate "
              f"spheroid (time in $\\eta R_0^3/\\kappa$; {status})")
     if rest:
-        title += (f"\nformation on the {runs[0][0].get('discretisation', 'grid')} to t = "
-                  f"{runs[0][0]['final_time']:.3g}, then implicit BDF steps on the "
-                  "collocation panels")
+        title += (f"\nimplicit BDF steps on the collocation panels (dashed: the Fourier-grid "
+                  f"run to t = {formation[0]['final_time']:.3g})")
     if slow:
         title += (f"; slowest mode of the stationary state: $\\lambda$ = {slow[0]:.4g}, "
                   f"$\\tau$ = {slow[1]:.4g}")
     ax.set_title(title, fontsize=8)
     t = hist["time"]
     pos = t > 0
-    axes = [fig.add_axes([0.06 + i * 0.245, 0.08, 0.19, 0.24]) for i in range(4)]
+    axes = [fig.add_axes([0.07 + i * 0.245, 0.08, 0.17, 0.24]) for i in range(4)]
     a0, a1, a2, a3 = axes
     a0.semilogx(t[pos], hist["velocity"][pos], "k", lw=1)
     a0.axhline(sa["velocity"], color="C3", ls="--", lw=0.8)
@@ -122,6 +107,12 @@ def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
         a1.loglog(tt, c * np.exp(-tt / slow[1]), color="C0", ls=":", lw=1.2,
                   label=f"$e^{{-t/\\tau}}$, $\\tau$ = {slow[1]:.3g}")
         a1.legend(fontsize=6, loc="lower left")
+    if rest:
+        other = formation[2]
+        ok = other["time"] > 0
+        a0.semilogx(other["time"][ok], other["velocity"][ok], color="C1", ls="--", lw=1)
+        a1.loglog(other["time"][ok], np.abs(other["velocity"][ok] / sa["velocity"] - 1.0),
+                  color="C1", ls="--", lw=1)
     a1.set_ylabel("|U / U$_{steady}$ - 1|")
     a2.loglog(t[pos], hist["min_radius"][pos], "k", lw=1)
     if np.isfinite(sa.get("tether_radius", np.nan)):
@@ -136,9 +127,10 @@ def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
         a0.loglog(t[pos], gap[pos], "k", lw=1)
         a0.axhline(1e-4, color="C3", ls="--", lw=0.8)
         a0.set_ylabel("|U / U_steady - 1|")
-    if rest:
-        for a in axes:
-            a.axvline(runs[0][0]["final_time"], color="0.7", lw=0.6, ls="-")
+    a2.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    a2.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    for a in (a1, a2):
+        a.yaxis.set_minor_formatter(NullFormatter())
     for a in axes:
         a.set_xlabel("t")
         a.tick_params(labelsize=7)
