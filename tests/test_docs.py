@@ -138,3 +138,13 @@ def test_readme_fig1_row_quotes_the_run_to_rest_and_the_stability_study():
     spectra = json.loads((FULL / "stability" / "spectra.json").read_text())
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert fig1_row(status, spectra) in readme, fig1_row(status, spectra)
+
+
+def test_the_run_to_rest_cost_is_the_committed_record():
+    record = pd.read_csv(ROOT / "benchmarks" / "records" / "evolve_fig1_rest.tsv", sep="\t")
+    wall = f"{record.s.iloc[0]:,.0f} s"
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    benchmarks = " ".join((ROOT / "BENCHMARKS.md").read_text().split())
+    assert f"({wall} on one core," in readme
+    assert (f"{wall} wall and {record.cpu_time.iloc[0]:,.0f} CPU-seconds on one core"
+            in benchmarks)

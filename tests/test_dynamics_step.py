@@ -90,7 +90,8 @@ def test_exact_jacobian_product_against_differences(steady100, rng):
 def test_kernel_columns_equal_whole_assemblies(steady100):
     """The panel-local columns of d(S~ t)/dX against differences of whole assemblies."""
     from tether.bie.rigid import deflated_single_layer
-    from tether.dynamics.kernel import geometric_columns, kernel_columns
+    from tether.dynamics.kernel import kernel_columns
+    from tether.dynamics.step import geometric_columns
     mesh, X = handover.from_steady_state(steady100)
     lay = step.layout(mesh)
     ends, nodes, p = lay.split(X)

@@ -92,6 +92,10 @@ def write_record(path, record, ev=None, final=True, extra=None):
             g.create_dataset(k, data=getattr(st, k))
         for k in ("t", "dt", "z_offset", "steps", "rejected", "stat_count"):
             g.attrs[k] = getattr(st, k)
+        if st.fit_weights is not None:
+            g.create_dataset("fit_weights", data=st.fit_weights)
+            g.attrs["fit_weights_step"] = st.fit_weights_step
+            g.attrs["fit_weights_grid"] = st.fit_weights_grid
 
 
 def read_record(path):
@@ -106,6 +110,10 @@ def read_record(path):
                          dt=float(g.attrs["dt"]), z_offset=float(g.attrs["z_offset"]),
                          steps=int(g.attrs["steps"]), rejected=int(g.attrs["rejected"]),
                          stat_count=int(g.attrs["stat_count"]))
+        if "fit_weights" in g:
+            st.fit_weights = g["fit_weights"][()]
+            st.fit_weights_step = int(g.attrs["fit_weights_step"])
+            st.fit_weights_grid = int(g.attrs["fit_weights_grid"])
         n_rows = len(f["history"]["time"])
         hist = {k: list(f["history"][k][()]) if k in f["history"] else [np.nan] * n_rows
                 for k in HISTORY}

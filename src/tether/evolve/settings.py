@@ -62,6 +62,12 @@ class EvolveState:
     steps: int = 0
     rejected: int = 0
     stat_count: int = 0
+    # the "fit" pressure gauge's weights in use and the step and grid size they were
+    # computed at (Evolver._fit_weights): part of the state, so that a resumed run reuses
+    # the same weights as the uninterrupted one and ends on the same bits
+    fit_weights: np.ndarray = None
+    fit_weights_step: int = 0
+    fit_weights_grid: int = 0
 
     @property
     def N(self):

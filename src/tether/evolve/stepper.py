@@ -147,7 +147,6 @@ class Evolver:
         self.exponent = -1.0 / self.scheme.estimate_order
         self._modes = None          # (steps, N, deflation) of the last positive_modes()
         self._tails = []            # (N, tail) of the last accepted steps (_watch_tail)
-        self._weights = (0, 0, None)  # (steps, N, weights) of the "fit" gauge
         self.trend_caps = 0
 
     def basis(self, N=None):
@@ -163,8 +162,9 @@ class Evolver:
                                 jacobian_correction=self.jacobian_correction,
                                 pressure=self.settings.pressure_gauge,
                                 gauge_weights=self._fit_weights())
-            if self._frame.pressure == "fit" and self._weights[2] is None:
-                self._weights = (st.steps, st.N, self._frame.gauge_weights)
+            if self._frame.pressure == "fit" and st.fit_weights is None:
+                st.fit_weights = self._frame.gauge_weights
+                st.fit_weights_step, st.fit_weights_grid = st.steps, st.N
             self._frame.deflation = self._deflation(self._frame)
             d = self._frame.diagnostics()
             self.last_diag = d
@@ -178,11 +178,11 @@ class Evolver:
         (the velocity does not depend on it), and the best ones move slowly with the
         shape.  None: compute them in this frame."""
         st = self.state
-        steps, N, weights = self._weights
-        if weights is None or N != st.N or st.steps - steps >= FIT_WEIGHTS_EVERY:
-            self._weights = (st.steps, st.N, None)
+        if (st.fit_weights is None or st.fit_weights_grid != st.N
+                or st.steps - st.fit_weights_step >= FIT_WEIGHTS_EVERY):
+            st.fit_weights = None
             return None
-        return weights
+        return st.fit_weights
 
     def _watch_tail(self, N, tail, h):
         """The slow form of the stability guard: a spectral tail that has grown by more than
