@@ -148,3 +148,11 @@ def test_the_run_to_rest_cost_is_the_committed_record():
     assert f"({wall} on one core," in readme
     assert (f"{wall} wall and {record.cpu_time.iloc[0]:,.0f} CPU-seconds on one core"
             in benchmarks)
+
+
+def test_the_fig1_grid_run_cost_is_the_committed_record():
+    record = pd.read_csv(ROOT / "benchmarks" / "records" / "evolve_fig1.tsv", sep="\t")
+    benchmarks = " ".join((ROOT / "BENCHMARKS.md").read_text().split())
+    assert (f"{record.s.iloc[0]:.0f} s wall and {record.cpu_time.iloc[0]:.0f} CPU-seconds "
+            "with ROS34PW2") in benchmarks
+    assert f"now {record.cpu_time.iloc[0]:.0f} s, 4b" in benchmarks
