@@ -23,31 +23,26 @@ gauge this records:
 Each piece is written to --parts (default: OUT without .json + '_parts') when done, so an
 interrupted run resumes.  One thread.
 """
-import os
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+import h5py
+import numpy as np
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import h5py  # noqa: E402
-import numpy as np  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.evolve import spectral  # noqa: E402
-from tether.evolve import stability as sb  # noqa: E402
-from tether.evolve.frame import PRESSURE_GAUGES, Frame  # noqa: E402
-from tether.evolve.settings import EvolveSettings, EvolveState  # noqa: E402
-from tether.evolve.stepper import Evolver  # noqa: E402
-from tether.steady.files import read_state, write_state  # noqa: E402
-from tether.steady.solve import solve_state  # noqa: E402
-from tether.steady.state import SteadySettings  # noqa: E402
+from tether import code_version, threads
+from tether.analysis.measure import measure, profile_from_state
+from tether.atomic import atomic_output
+from tether.evolve import spectral
+from tether.evolve import stability as sb
+from tether.evolve.frame import PRESSURE_GAUGES, Frame
+from tether.evolve.settings import EvolveSettings, EvolveState
+from tether.evolve.stepper import Evolver
+from tether.steady.files import read_state, write_state
+from tether.steady.solve import solve_state
+from tether.steady.state import SteadySettings
 
 GAUGES = PRESSURE_GAUGES
 #: (Delta, Bo, N): the states whose exact-Jacobian spectra are computed per gauge
@@ -231,6 +226,7 @@ def main(argv=None):
     ap.add_argument("--md", default=None)
     ap.add_argument("--parts", default=None)
     a = ap.parse_args(argv)
+    threads.limit(1)
     out = Path(a.out)
     parts = Path(a.parts) if a.parts else out.with_name(out.stem + "_parts")
     parts.mkdir(parents=True, exist_ok=True)
