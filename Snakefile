@@ -2,6 +2,8 @@
 #
 #   snakemake --cores 2                                  the full run (config/config.yaml)
 #   snakemake --cores 2 --configfile config/ci.yaml      the reduced run (CI)
+#   snakemake --cores 2 rest                             Fig. 1 to rest (about an hour)
+#   snakemake --cores 2 stability                        spectra and the drainage law
 #   snakemake --cores 2 benchmarks                       work-precision and hard cases
 #   snakemake --cores 2 studies                          research probes of the dynamics
 #
@@ -35,7 +37,7 @@ include: "rules/paper.smk"
 include: "rules/infer.smk"
 include: "rules/digests.smk"
 include: "rules/studies.smk"
-include: "rules/studies_stability.smk"
+include: "rules/stability.smk"
 include: "rules/benchmarks.smk"
 
 
@@ -47,6 +49,9 @@ localrules:
     runtime_table,
     fit_lambda,
     fig1_dynamics,
+    fig1_rest_figure,
+    fig1_rest_status,
+    fig_drainage,
     fig2_shapes,
     fig3_profiles,
     fig4_tension,
@@ -70,6 +75,15 @@ rule all:
         f"{OUT}/runtime/runtime.csv",
         [f"{OUT}/paper/reproduction.md"] if FIG1["enabled"] else [],
         f"{OUT}/digests.json",
+
+
+# Fig. 1 to rest: the run on the collocation panels from the prolate shape to the
+# stationarity test, its status against tether steady, the figure with the approach to rest
+rule rest:
+    input:
+        f"{OUT}/evolve/fig1_rest.h5",
+        f"{OUT}/evolve/fig1_rest_status.json",
+        f"{OUT}/figures/fig1_rest.pdf",
 
 
 # A job that failed leaves the previous version of its committed outputs in place

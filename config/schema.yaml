@@ -104,17 +104,69 @@ properties:
         description: target studies, rule evolve_fig1_continued - how long the run is
           continued from its final state (default 1)
         $ref: "#/definitions/positive"
-      rest_wall:
-        description: rule evolve_fig1_rest - wall seconds each invocation of the resumable
-          run toward rest adds (default 3000)
+      rest_stat_tol:
+        description: rule evolve_fig1_rest - the run to rest's co-moving velocity threshold
+          (`--stat-tol`), strict enough that the end state is within 1e-5 of the stationary
+          velocity
         $ref: "#/definitions/positive"
-      rest_max_grid:
-        description: rule evolve_fig1_rest - largest Fourier grid of the run toward rest
-          (`--max-grid`; default 2048)
-        type: integer
-        minimum: 16
-        maximum: 4096
+      rest_stat_rate:
+        description: rule evolve_fig1_rest - the run to rest's shape-change rate threshold
+          (`--stat-rate`)
+        $ref: "#/definitions/positive"
+      figure_times:
+        description: times of the panel run's shapes drawn in Fig. 1 (interpolated from its
+          steps)
+        type: array
+        items: {type: number, minimum: 0}
     required: [enabled, delta, bo]
+  stability:
+    description: linear stability of stationary states on the collocation panels (target
+      stability, rules/stability.smk)
+    type: object
+    properties:
+      cases:
+        description: the states studied; each (delta, bo) must be a state of the chains
+        type: array
+        items:
+          type: object
+          properties:
+            delta:
+              description: excess area of the state
+              $ref: "#/definitions/positive"
+            bo:
+              description: Bond number of the state
+              type: number
+              minimum: 0
+          required: [delta, bo]
+          additionalProperties: false
+      variants:
+        description: resolutions [nodes per panel, mesh_tol] of each case, the reference
+          first
+        type: array
+        minItems: 1
+        items:
+          type: array
+          items: {type: number, exclusiveMinimum: 0}
+          minItems: 2
+          maxItems: 2
+    required: [cases, variants]
+    additionalProperties: false
+  drainage:
+    description: the Poiseuille law through the tether against the slowest mode (target
+      stability, rule drainage)
+    type: object
+    properties:
+      delta:
+        description: excess area of the family
+        $ref: "#/definitions/positive"
+      bo:
+        description: Bond numbers of its tethered states; each (delta, bo) must be a state
+          of the chains
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0}
+    required: [delta, bo]
+    additionalProperties: false
   fig2:
     description: the stationary shapes of Fig. 2, at one excess area as Bo grows
     type: object

@@ -81,3 +81,78 @@ def test_benchmarks_quote_the_test_suite_record():
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert f"{values['pytest_cpu_seconds']} CPU-seconds from a fresh clone" in readme
     assert f"its wall time there, {values['pytest_seconds']} s," in readme
+
+
+def test_every_included_generated_file_is_quoted_as_it_is():
+    """The include blocks of the hand-written pages (tether.analysis.markdown) hold their
+    files' text: rewrite them with python -m tether.analysis.markdown PAGE."""
+    from tether.analysis.markdown import include_files, included
+
+    pages = [ROOT / "README.md", ROOT / "BENCHMARKS.md", ROOT / "config" / "README.md",
+             *sorted((ROOT / "docs").glob("*.md"))]
+    stale = [f"{page.relative_to(ROOT)}: {path}" for page in pages
+             for path, text in included(page.read_text())
+             if include_files(f"<!-- include {path} -->\n{text}"
+                              "<!-- end of the included file -->", ROOT)
+             != f"<!-- include {path} -->\n{text}<!-- end of the included file -->"]
+    assert not stale, f"rerun python -m tether.analysis.markdown on: {stale}"
+
+
+def test_readme_results_table_quotes_the_committed_table():
+    table = pd.read_csv(FULL / "tables" / "stationary.csv")
+    tethered = table[table.has_tether.astype(bool)]
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    g2 = 2 * tethered.daughter_radius_pole ** 2 * tethered.daughter_tension
+    assert (f"2 R2^2 gamma2 (rear-pole R2) in [{g2.min():.2f}, {g2.max():.2f}]: negative in "
+            f"{int((g2 < 0).sum())} of {len(tethered)} states") in readme
+    assert (f"L/(2r) up to {tethered.aspect_ratio.max():.0f}, r down to "
+            f"{tethered.tether_radius.min():.4f}") in readme
+    assert (f"every chain (Delta {table.delta.min():g}-{table.delta.max():g}, Bo "
+            f"{table.bo.min():g}-{table.bo.max():g})") in readme
+    assert (f"the {len(table)} stationary states of {table.delta.nunique()} continuation "
+            "chains") in readme
+
+
+def fig1_row(status, spectra):
+    """The README's Fig. 1 cell, from the run to rest's status and the stability study."""
+    rows = {r["quantity"]: r for r in status["end_state"]}
+    shape = max(rows[k]["relative_difference"]
+                for k in ("tether_radius", "tether_length", "daughter_radius"))
+    case = next(c for c in spectra["cases"]
+                if (c["delta"], c["bo"]) == (status["delta"], status["bo"]))
+    verdict = "converged" if case["convergence"]["converged"] else "not converged"
+    passes = ("passes the stationarity test" if status["stationary"] else
+              "has not passed the stationarity test")
+    return (f"the tether forms by t ~ 0.1; on the collocation panels the run from the "
+            f"prolate shape {passes} at t = {status['final_time']:.4g} after "
+            f"{status['steps']} steps, its U within "
+            f"{rows['velocity']['relative_difference']:.1e} of tether steady's and r, L, R2 "
+            f"within {shape:.1e}; it closes in with an e-folding time of "
+            f"{status['closing_in']['velocity_gap_efold']:.4g}, the slowest mode of the "
+            f"linearisation has -1/lambda = {-1.0 / case['slowest'][0]:.4g} ({verdict} to "
+            f"1 % over {len(case['rows'])} resolutions)")
+
+
+def test_readme_fig1_row_quotes_the_run_to_rest_and_the_stability_study():
+    status = json.loads((FULL / "evolve" / "fig1_rest_status.json").read_text())
+    spectra = json.loads((FULL / "stability" / "spectra.json").read_text())
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert fig1_row(status, spectra) in readme, fig1_row(status, spectra)
+
+
+def test_the_run_to_rest_cost_is_the_committed_record():
+    record = pd.read_csv(ROOT / "benchmarks" / "records" / "evolve_fig1_rest.tsv", sep="\t")
+    wall = f"{record.s.iloc[0]:,.0f} s"
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    benchmarks = " ".join((ROOT / "BENCHMARKS.md").read_text().split())
+    assert f"({wall} on one core," in readme
+    assert (f"{wall} wall and {record.cpu_time.iloc[0]:,.0f} CPU-seconds on one core"
+            in benchmarks)
+
+
+def test_the_fig1_grid_run_cost_is_the_committed_record():
+    record = pd.read_csv(ROOT / "benchmarks" / "records" / "evolve_fig1.tsv", sep="\t")
+    benchmarks = " ".join((ROOT / "BENCHMARKS.md").read_text().split())
+    assert (f"{record.s.iloc[0]:.0f} s wall and {record.cpu_time.iloc[0]:.0f} CPU-seconds "
+            "with ROS34PW2") in benchmarks
+    assert f"now {record.cpu_time.iloc[0]:.0f} s, 4b" in benchmarks

@@ -52,6 +52,22 @@ SECONDS_MAX, STEPS_MAX = 1e9, 10 ** 9
 #: --scheme: the names of tether.evolve.scheme.SCHEMES (spelled here so that the parser
 #: needs no numpy; tests/test_evolve_scheme.py checks they agree)
 SCHEME_NAMES, DEFAULT_SCHEME = ("ros2", "ros34pw2"), "ros2"
+#: --discretisation: the Fourier grid (tether.evolve) or the collocation panels
+#: (tether.dynamics)
+DISCRETISATIONS = ("grid", "panels")
+#: defaults of the grid-only options (None on the command line: not given)
+GRID_DEFAULTS = dict(grid=128, max_grid=640, filter_order=36)
+#: --dt-max: at most 1 on the grid (its Rosenbrock-W steps stay below ~4e-3 near a thin
+#: tether), at most 1e6 on panels, where the BDF steps grow with the drainage time
+#: scale (~1e3 near rest); the panels' default cap
+DT_MAX_GRID, DT_MAX_PANELS, DT_MAX_DEFAULT = 1.0, 1e6, 1e4
+#: --mesh-tol in [1e-13, 1e-4] as tether steady's; --max-panels up to 2000 (a dense
+#: single layer of 64,000 unknowns)
+MESH_TOL_MIN, MESH_TOL_MAX, MAX_PANELS = 1e-13, 1e-4, 2000
+#: --pressure-gauge: the names of tether.evolve.frame.PRESSURE_GAUGES (spelled here for the
+#: same reason; tests/test_evolve_gauge.py checks they agree); fit is the default here
+PRESSURE_GAUGE_NAMES = ("rear", "fit", "front", "mean", "subtracted", "none")
+DEFAULT_PRESSURE_GAUGE = "fit"
 
 # The solver modules are imported inside run(), not at the top, so that ``tether --help``
 # and the input checks stay fast.
@@ -66,6 +82,16 @@ def _times(text):
     if not out or any(not math.isfinite(t) or not 0 <= t <= T_END_MAX for t in out):
         raise argparse.ArgumentTypeError(f"{what}, got {text!r}")
     return out
+
+
+def _dt_max(text):
+    """--dt-max: its range depends on --discretisation, checked again in check_arguments."""
+    try:
+        return real_in("--dt-max", 0.0, DT_MAX_PANELS, low_open=True)(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(
+            f"--dt-max must be a finite number in (0, {DT_MAX_GRID:g}] on the grid or "
+            f"(0, {DT_MAX_PANELS:g}] on panels, got {text!r}")
 
 
 def add_parser(subparsers):
@@ -98,18 +124,33 @@ def add_parser(subparsers):
                    help="stationarity: relative shape-change rate max |(u - U e_z).n| "
                    "kappa_max per unit time, kappa_max the larger principal curvature "
                    "in (0, 1] (default 1e-3); both criteria must hold")
+    p.add_argument("--discretisation", choices=DISCRETISATIONS, default="grid",
+                   help="grid: the Fourier grid with Rosenbrock-W steps (the default); "
+                   "panels: the stationary solver's Gauss-Legendre panels with implicit "
+                   "variable-order BDF steps, whose steps grow to the time scale of the "
+                   "drainage toward rest (docs/dynamics.md)")
     p.add_argument("--grid", type=int_in("--grid", GRID_MIN, GRID_MAX, multiple_of=8),
-                   default=128, help=f"initial Fourier grid size N, a multiple of 8 in "
-                   f"[{GRID_MIN}, {GRID_MAX}], at most --max-grid (adapted; default 128)")
+                   default=None, help=f"grid only: initial Fourier grid size N, a multiple "
+                   f"of 8 in [{GRID_MIN}, {GRID_MAX}], at most --max-grid (adapted; "
+                   "default 128)")
     p.add_argument("--max-grid", type=int_in("--max-grid", GRID_MIN, GRID_MAX),
-                   default=640, help=f"refuse shapes needing a larger grid, in [{GRID_MIN}, "
-                   f"{GRID_MAX}] (default 640)")
-    p.add_argument("--dt-max", type=real_in("--dt-max", 0.0, 1.0, low_open=True),
-                   default=None, help="cap on the time step, in (0, 1] (default none); the "
-                   "Rosenbrock-W steps grow unstable near a thin tether's rear pole beyond "
-                   "~5e-4 at Bo ~ 500")
+                   default=None, help=f"grid only: refuse shapes needing a larger grid, in "
+                   f"[{GRID_MIN}, {GRID_MAX}] (default 640)")
+    p.add_argument("--dt-max", type=_dt_max,
+                   default=None, help="cap on the time step, in (0, 1] on the grid, (0, "
+                   f"{DT_MAX_PANELS:g}] on panels (default none, panels {DT_MAX_DEFAULT:g})")
+    p.add_argument("--mesh-tol", type=real_in("--mesh-tol", MESH_TOL_MIN, MESH_TOL_MAX),
+                   default=1e-10, help="panels only: panel refinement, Legendre tails of "
+                   f"psi, H, gamma, in [{MESH_TOL_MIN:g}, {MESH_TOL_MAX:g}] (default 1e-10, "
+                   "as tether steady)")
+    p.add_argument("--max-panels", type=int_in("--max-panels", 4, MAX_PANELS), default=300,
+                   help=f"panels only: refuse shapes needing more panels, in [4, "
+                   f"{MAX_PANELS}] (default 300)")
+    p.add_argument("--max-order", type=int_in("--max-order", 1, 5), default=5,
+                   help="panels only: highest BDF order, in [1, 5] (default 5; orders 1-2 "
+                   "are L-stable, 3-5 stable in a sector around the negative real axis)")
     p.add_argument("--filter-order", type=int_in("--filter-order", 0, FILTER_ORDER_MAX),
-                   default=36,
+                   default=None,
                    help="order p of the exponential filter exp(-36 (k/N)^p) applied to r, z "
                    "after each remeshing (default 36: removes the top ~10 %% of the modes; "
                    "16 damps from ~0.6 N and keeps steps of 1e-3 stable at the rear pole of "
@@ -124,6 +165,14 @@ def add_parser(subparsers):
                    "positive real modes, on which the stage matrix uses the exact "
                    "Jacobian's rate instead, made a decay (docs/dynamics.md), in [0, 1e9]; "
                    "0: never; default: the scheme's (ros2 0, ros34pw2 10)")
+    p.add_argument("--pressure-gauge", choices=PRESSURE_GAUGE_NAMES, default=None,
+                   help="which uniform normal traction the frames remove from the traction "
+                   "jump (it drives no flow, but the W-method's Jacobian depends on it; "
+                   "docs/dynamics.md, \"The pressure gauge\"): fit (the weighted mean of "
+                   "n . Df that brings W closest to the exact Jacobian, the default), rear "
+                   "(n . Df = 0 at the rear pole), front, mean, subtracted (the "
+                   "singularity-subtracted single layer), none (the centroid as hydrostatic "
+                   "reference); with --resume, the checkpoint's")
     p.add_argument("--max-steps", type=int_in("--max-steps", 1, STEPS_MAX), default=1000000,
                    help="step cap, in [1, 1e9] (default 1e6)")
     p.add_argument("--max-wall", type=real_in("--max-wall", 0.0, SECONDS_MAX, low_open=True),
@@ -138,13 +187,14 @@ def add_parser(subparsers):
     return p
 
 
-def check_initial(initial):
+def check_initial(initial, panels=False):
     """``initial`` as the run records it ('prolate' or the resolved path of a tether steady
     or tether evolve file), or InputError naming --initial and what it accepts."""
     if initial == "prolate":
         return initial
     import h5py
 
+    from ..dynamics.files import FORMAT as PANEL_FORMAT
     from ..evolve.files import FORMAT as EVOLVE_FORMAT
     from ..steady.files import FORMAT as STEADY_FORMAT
 
@@ -158,22 +208,36 @@ def check_initial(initial):
             fmt = f.attrs.get("format")
     except OSError as exc:
         raise InputError(f"{what}; {initial} is not an HDF5 file ({exc})")
-    if fmt not in (STEADY_FORMAT, EVOLVE_FORMAT):
+    if fmt == PANEL_FORMAT and not panels:
+        raise InputError(f"--initial {initial} is a panel run: continue it with "
+                         f"--discretisation panels")
+    if fmt not in (STEADY_FORMAT, EVOLVE_FORMAT, PANEL_FORMAT):
         raise InputError(f"{what}; {initial} has format {fmt!r}")
     return str(path.resolve())
 
 
 def check_arguments(args):
     """The checks argparse cannot make alone, before anything is computed or written."""
+    check_output_path("--out", args.out)
+    if args.discretisation == "panels":
+        return check_initial(args.initial, panels=True)
+    for name, value in GRID_DEFAULTS.items():
+        if getattr(args, name) is None:
+            setattr(args, name, value)
+    if args.dt_max is not None and args.dt_max > DT_MAX_GRID:
+        raise InputError(f"--dt-max must be in (0, {DT_MAX_GRID:g}] on the grid, got "
+                         f"{args.dt_max:g}")
     if args.grid > args.max_grid:
         raise InputError(f"--grid must be at most --max-grid ({args.max_grid}), got "
                          f"{args.grid}")
-    check_output_path("--out", args.out)
     return check_initial(args.initial)
 
 
 def run(args):
     initial = check_arguments(args)
+    if args.discretisation == "panels":
+        from . import evolve_panels
+        return evolve_panels.run(args, initial)
     import numpy as np
 
     from ..evolve.files import read_record, write_record
@@ -219,6 +283,9 @@ def run(args):
             mism.append("--initial")
         if args.scheme is not None and args.scheme != record.settings.scheme:
             mism.append("--scheme")
+        if (args.pressure_gauge is not None
+                and args.pressure_gauge != record.settings.pressure_gauge):
+            mism.append("--pressure-gauge")
         if mism:
             raise ValueError(f"--resume: the checkpoint {source} was made with different "
                              f"{', '.join(mism)}; remove it or drop --resume")
@@ -236,7 +303,8 @@ def run(args):
                                   max_wall=args.max_wall, filter_order=args.filter_order,
                                   scheme=args.scheme or DEFAULT_SCHEME,
                                   deflate_every=-1 if args.deflate_every is None
-                                  else args.deflate_every)
+                                  else args.deflate_every,
+                                  pressure_gauge=args.pressure_gauge or DEFAULT_PRESSURE_GAUGE)
         if args.dt_max is not None:
             settings = replace(settings, dt_max=args.dt_max)
         try:

@@ -34,6 +34,8 @@ class EvolveSettings:
     max_steps: int = 1000000
     max_wall: float = float("inf")
     gauge: str = "none"         # "mean": fix Int gamma dA = 0 (only for an exact sphere)
+    pressure_gauge: str = "fit"  # the uniform normal traction removed from Df
+    #                             (tether.evolve.frame.PRESSURE_GAUGES)
     validate_every: int = 10    # self-intersection check every so many steps
     filter_order: int = 36      # exponential filter on r, z after remeshing (0: none)
     scheme: str = "ros2"        # time integrator: "ros2" or "ros34pw2" (tether.evolve.scheme)
@@ -60,6 +62,12 @@ class EvolveState:
     steps: int = 0
     rejected: int = 0
     stat_count: int = 0
+    # the "fit" pressure gauge's weights in use and the step and grid size they were
+    # computed at (Evolver._fit_weights): part of the state, so that a resumed run reuses
+    # the same weights as the uninterrupted one and ends on the same bits
+    fit_weights: np.ndarray = None
+    fit_weights_step: int = 0
+    fit_weights_grid: int = 0
 
     @property
     def N(self):
