@@ -63,20 +63,21 @@ def stability_sentence(path, delta, bo):
         return ""
     with open(path) as f:
         cases = json.load(f)["cases"]
-    out = ""
+    if not cases:
+        return ""
+    res = " / ".join(f"{r['n']} nodes per panel at mesh_tol {r['mesh_tol']:g}"
+                     for r in cases[0]["rows"])
+    parts = []
     for case in cases:
-        rows, conv = case["rows"], case["convergence"]
-        lam = case["slowest"][0]
-        res = " / ".join(f"{r['n']} nodes per panel at mesh_tol {r['mesh_tol']:g}"
-                         for r in rows)
+        conv, lam = case["convergence"], case["slowest"][0]
         here = np.isclose(case["delta"], delta) and np.isclose(case["bo"], bo)
-        which = "This" if here else f"At ({case['delta']:g}, {case['bo']:g}) the"
-        out += (f"  {which} stationary state linearised on the collocation panels ({res}): "
-                f"{'stable' if case['stable'] else 'unstable'}, slowest mode "
-                f"lambda = {lam:.5g} (tau = {-1 / lam:.4g}), the three slowest eigenvalues "
-                f"{'agree' if conv['converged'] else 'differ'} to {conv['worst']:.1e} across "
-                "the resolutions (docs/stability.md).")
-    return out
+        parts.append(f"({case['delta']:g}, {case['bo']:g}){' (this state)' if here else ''} "
+                     f"{'stable' if case['stable'] else 'unstable'}, slowest mode lambda = "
+                     f"{lam:.5g} (tau = {-1 / lam:.4g}), the three slowest eigenvalues "
+                     f"{'agreeing' if conv['converged'] else 'differing'} to "
+                     f"{conv['worst']:.1e}")
+    return (f"  Linearised on the collocation panels at {len(cases[0]['rows'])} resolutions "
+            f"({res}): " + "; ".join(parts) + " (docs/stability.md).")
 
 
 def fig1_paragraph(ev, steady_velocity, rest=None, stability=None):
