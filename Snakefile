@@ -4,6 +4,7 @@
 #   snakemake --cores 2 --configfile config/ci.yaml      the reduced run (CI)
 #   snakemake --cores 2 benchmarks                       work-precision and hard cases
 #   snakemake --cores 2 studies                          research probes of the dynamics
+#   snakemake --cores 2 --configfile config/range.yaml range   the experimental range
 #
 # Every configuration writes into its own run directory data/<run>/ (run name from the
 # config), so two configurations never share a file.  Stages, one rule file each:
@@ -34,6 +35,7 @@ include: "rules/paper.smk"
 include: "rules/studies.smk"
 include: "rules/studies_stability.smk"
 include: "rules/benchmarks.smk"
+include: "rules/range.smk"
 
 
 # Light post-processing (seconds each): on a cluster, Snakemake runs these itself on the

@@ -18,6 +18,14 @@ properties:
       tol: {type: number, minimum: 1.0e-16, maximum: 1.0e-3}
       max_panels: {type: integer, minimum: 12, maximum: 1000}
       bo_step: {type: number, exclusiveMinimum: 0, maximum: 5000}
+      # optional: the thin-tether settings of config/range.yaml (tether steady
+      # --thin-tethers, --predictor, --max-bo-step, --max-bo-step-fraction,
+      # --path-mesh-tol)
+      thin_tethers: {type: boolean}
+      predictor: {enum: [secant, aligned]}
+      max_bo_step: {type: number, exclusiveMinimum: 0, maximum: 5000}
+      max_bo_step_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+      path_mesh_tol: {type: number, minimum: 1.0e-16, maximum: 1.0e-3}
     required: [order, mesh_tol, tol, max_panels, bo_step]
     additionalProperties: false
   chains:
@@ -117,4 +125,46 @@ properties:
         required: [max_wall, tol, filter_order, max_grid, cases]
         additionalProperties: false
     required: [bie]
+  range:
+    description: the experimental range (config/range.yaml; target `range`)
+    type: object
+    properties:
+      sweep_table:
+        description: the default run's table of states, drawn beside the range's
+        type: string
+      onset:
+        description: the tether onset, one continuation from Bo = 0 per excess area
+        type: object
+        properties:
+          deltas: {type: array, items: {$ref: "#/definitions/positive"}, minItems: 1}
+          min_aspect_ratio: {$ref: "#/definitions/positive"}
+          bo_max: {$ref: "#/definitions/positive"}
+          resolution: {$ref: "#/definitions/positive"}
+        required: [deltas, min_aspect_ratio, bo_max, resolution]
+        additionalProperties: false
+      stall_study:
+        description: Delta and Bond numbers of the states the stall diagnosis reads
+        type: object
+        properties:
+          delta: {$ref: "#/definitions/positive"}
+          bo: {type: array, items: {type: number, minimum: 0}, minItems: 3}
+        required: [delta, bo]
+        additionalProperties: false
+      checks:
+        description: what every state of the range must pass
+        type: object
+        properties:
+          residual: {$ref: "#/definitions/positive"}
+          mesh_difference: {$ref: "#/definitions/positive"}
+          area_volume: {$ref: "#/definitions/positive"}
+          thinnest_radius: {$ref: "#/definitions/positive"}
+          chain_cpu_seconds: {$ref: "#/definitions/positive"}
+        required: [residual, mesh_difference, area_volume, thinnest_radius,
+                   chain_cpu_seconds]
+        additionalProperties: false
+      asymptote_max_radius:
+        description: states with r below this enter the fit of 2 r^2 gamma_j against r
+        $ref: "#/definitions/positive"
+    required: [sweep_table, onset, stall_study, checks, asymptote_max_radius]
+    additionalProperties: false
 required: [run, steady, chains, fig1, fig2, fig3, fit, benchmarks]

@@ -8,6 +8,12 @@ STEADY = config["steady"]
 STEADY_OPTS = (
     f"--order {STEADY['order']} --mesh-tol {STEADY['mesh_tol']} --tol {STEADY['tol']} "
     f"--max-panels {STEADY['max_panels']} --bo-step {STEADY['bo_step']}"
+    + (" --thin-tethers" if STEADY.get("thin_tethers") else "")
+    + (f" --predictor {STEADY['predictor']}" if "predictor" in STEADY else "")
+    + (f" --max-bo-step {STEADY['max_bo_step']}" if "max_bo_step" in STEADY else "")
+    + (f" --max-bo-step-fraction {STEADY['max_bo_step_fraction']}"
+       if "max_bo_step_fraction" in STEADY else "")
+    + (f" --path-mesh-tol {STEADY['path_mesh_tol']}" if "path_mesh_tol" in STEADY else "")
 )
 
 

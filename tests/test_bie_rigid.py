@@ -3,10 +3,12 @@ import numpy as np
 import pytest
 
 from tether.bie.exact import ellipsoid_traction, spheroid_drag
-from tether.bie.rigid import rigid_traction
+from tether.bie.rigid import PreconditionedResistance, ResistanceOperator, \
+    axis_pressure_rows, compartments, rigid_traction
+from tether.surface.meridian import Meridian
 from tether.surface.shapes import sphere, spheroid
 
-from helpers import observed_order
+from helpers import dumbbell, observed_order
 
 
 def test_rigid_sphere_uniform_traction_and_stokes_drag():
@@ -60,3 +62,85 @@ def test_drag_converges_at_panel_order():
         errs.append(abs(res.drag - spheroid_drag(1.0, 0.5)) / spheroid_drag(1.0, 0.5))
         hs.append(1.0 / k)
     assert observed_order(hs, errs) > 4.0, errs
+
+
+# ------------------------------------------------------------------ thin necks
+def test_axis_pressure_of_a_normal_layer_and_of_the_rigid_sphere():
+    # the single layer of t = n on a closed surface has no flow and a pressure jump of 1
+    # (inside 1, outside 0); the translating rigid sphere's interior is at rest with a
+    # uniform pressure, zero by symmetry
+    mer = sphere(1.0, 4)
+    P = axis_pressure_rows(mer, [-0.6, 0.0, 0.5, 1.5, -2.0])
+    nr, nz = mer.normal
+    p = P @ np.concatenate([nr.ravel(), nz.ravel()])
+    assert np.max(np.abs(p[:3] - 1.0)) < 1e-12 and np.max(np.abs(p[3:])) < 1e-12
+    res = rigid_traction(mer)
+    p = P[:3] @ np.concatenate([res.traction_r.ravel(), res.traction_z.ravel()])
+    assert np.max(np.abs(p)) < 1e-12
+
+
+def test_compartments_are_the_bulbs_between_thin_necks():
+    centres, necks = compartments(dumbbell(0.01))
+    assert len(centres) == 2 and len(necks) == 1
+    assert abs(centres[0]) < 0.05 and 1.0 < centres[1] < 1.2 and 0.2 < necks[0] < 1.0
+    for mer in (sphere(1.0, 4), spheroid(1.0, 0.1)):
+        centres, necks = compartments(mer)
+        assert len(centres) == 1 and len(necks) == 0
+
+
+def test_uniform_pressure_fixes_the_compartment_mode_of_a_thin_neck():
+    # a tube of radius ~0.01 between two bulbs: the deflated single layer has a singular
+    # value ~6e-9 of the largest (a uniform normal traction on one bulb, which only drives
+    # a Poiseuille flow through the tube); its amplitude is then set by rounding and the
+    # quadrature error.  With uniform_pressure the interior pressures of the bulbs agree,
+    # S t = e_z still holds to rounding, and geometric rounding noise no longer moves t
+    # (measured: 1.8e-10 -> 8.9e-12 for relative perturbations of 1e-15)
+    mer = dumbbell(0.01)
+    plain = rigid_traction(mer)
+    fixed = rigid_traction(mer, uniform_pressure=True)
+    assert plain.compartments == 1 and fixed.compartments == 2
+    assert fixed.pressure_mismatch > 1e-7                   # measured 1.2e-5
+    assert fixed.residual < 1e-12 and fixed.residual_uncorrected == plain.residual
+    centres, _ = compartments(mer)
+    P = axis_pressure_rows(mer, centres)
+    p = P @ np.concatenate([fixed.traction_r.ravel(), fixed.traction_z.ravel()])
+    assert abs(p[1] - p[0]) < 1e-12
+    assert abs(fixed.drag / plain.drag - 1) < 1e-12
+    rng = np.random.default_rng(0)
+    noisy = Meridian(r=mer.r * (1 + 1e-15 * rng.standard_normal(mer.r.shape)), z=mer.z,
+                     dr=mer.dr, dz=mer.dz)
+    scale = np.max(np.abs(plain.traction_z))
+
+    def change(a, b):
+        return max(np.max(np.abs(a.traction_r - b.traction_r)),
+                   np.max(np.abs(a.traction_z - b.traction_z))) / scale
+
+    noise_plain = change(rigid_traction(noisy), plain)
+    noise_fixed = change(rigid_traction(noisy, uniform_pressure=True), fixed)
+    assert noise_fixed < 0.1 * noise_plain, (noise_plain, noise_fixed)
+    # a body without a thin neck is left alone, to the bit
+    for body in (sphere(1.0, 4), spheroid(1.0, 0.2)):
+        a, b = rigid_traction(body), rigid_traction(body, uniform_pressure=True)
+        assert b.compartments == 1 and np.array_equal(a.traction_z, b.traction_z)
+
+
+def test_preconditioned_resistance_solves_a_nearby_shape():
+    # GMRES on one shape's operator preconditioned by a neighbour's LU gives the LU
+    # solution; from a far shape it falls back to factorising
+    mer = spheroid(1.0, 0.2)
+    near = Meridian(r=mer.r * 1.001, z=mer.z, dr=mer.dr * 1.001, dz=mer.dz)
+    op = ResistanceOperator(mer)
+    ref = rigid_traction(near)
+    pre = PreconditionedResistance(near, op)
+    res = rigid_traction(near, operator=pre)
+    assert pre.fallback is None and 0 < res.krylov_iterations < 20
+    assert np.max(np.abs(res.traction_z - ref.traction_z)) < 1e-12 * np.max(
+        np.abs(ref.traction_z))
+    assert res.residual < 1e-13
+    far = Meridian(r=mer.r * 2.0, z=mer.z, dr=mer.dr * 2.0, dz=mer.dz)   # b = 0.4
+    pre = PreconditionedResistance(far, op, max_iter=5)
+    res = rigid_traction(far, operator=pre)
+    assert pre.fallback is not None
+    assert abs(res.drag / spheroid_drag(1.0, 0.4) - 1) < 1e-10
+    with pytest.raises(ValueError, match="same nodes"):
+        PreconditionedResistance(sphere(1.0, 2), op)

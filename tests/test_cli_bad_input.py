@@ -79,6 +79,13 @@ CASES = (
                ("--mesh-tol", "[1e-16, 0.001]"))
     + _numbers(STEADY, "--max-panels", ["1", "4", "11", "1001", "1e9", "x"],
                ("--max-panels", "[12, 1000]"))
+    + _numbers(STEADY, "--max-bo-step", NON_FINITE + ["0", "-5", "5001", "x"],
+               ("--max-bo-step", "(0, 5000]"))
+    + _numbers(STEADY, "--max-bo-step-fraction", NON_FINITE + ["0", "-0.1", "1.5", "x"],
+               ("--max-bo-step-fraction", "(0, 1]"))
+    + _numbers(STEADY, "--path-mesh-tol", NON_FINITE + ["0", "-1", "1e-300", "1", "x"],
+               ("--path-mesh-tol", "[1e-16, 0.001]"))
+    + _numbers(STEADY, "--predictor", ["tangent", ""], ("--predictor", "secant", "aligned"))
     + _numbers(STEADY, "--threads", ["0", "100000"], ("--threads", R_THREADS))
     + _numbers(STEADY, "--seed", ["{txt}", "{png}", "{evolve}", "{other_h5}", "{missing}",
                                   "{dir}"], SEED_WORDS)

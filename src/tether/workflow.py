@@ -91,6 +91,19 @@ def check_figure_states(config):
                               "which no chain in config['chains'] lists")
 
 
+def check_range_states(config):
+    """The states the range's stall study reads must be computed by some chain."""
+    study = config.get("range", {}).get("stall_study")
+    if not study:
+        return
+    have = _states(config)
+    for b in study["bo"]:
+        if state_name(study["delta"], b) not in have:
+            raise ConfigError(f"config['range']['stall_study'] needs the state (Delta, Bo) = "
+                              f"({study['delta']:g}, {b:g}), which no chain in "
+                              "config['chains'] lists")
+
+
 def check_run_name(config, overrides, default_config=DEFAULT_CONFIG):
     """A configuration from the command line must name its own run."""
     if not overrides:
@@ -110,4 +123,5 @@ def check_config(config, schema_path, overrides=None, check_case=scene_check_cas
     check_schema(config, schema_path)
     check_chains(config, check_case)
     check_figure_states(config)
+    check_range_states(config)
     check_run_name(config, overrides, default_config)

@@ -61,10 +61,17 @@ def slope_through_origin(x, y, axis=-1):
     return np.sum(x * y, axis=axis) / np.sum(x * x, axis=axis)
 
 
-def force_balance(df, length, daughter):
-    """(x, y) of the tether force balance for the rows of ``df`` where both are finite."""
+def force_balance_terms(df, length, daughter):
+    """(x, y) of the tether force balance, x = (2/9) L Bo, y = 2 pi (1/r - 1/R2), for
+    every row of ``df`` (NaN where a quantity is undefined)."""
     x = (2.0 / 9.0) * df[length_column(length, daughter)].to_numpy() * df["bo"].to_numpy()
     y = 2.0 * np.pi * (1.0 / df["tether_radius"].to_numpy() - 1.0 / df[daughter].to_numpy())
+    return x, y
+
+
+def force_balance(df, length, daughter):
+    """(x, y) of the tether force balance for the rows of ``df`` where both are finite."""
+    x, y = force_balance_terms(df, length, daughter)
     good = np.isfinite(x) & np.isfinite(y)
     return x[good], y[good]
 

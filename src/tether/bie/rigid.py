@@ -19,6 +19,22 @@ meshes.)  The system is equilibrated (row, then column max-norm scaling), factor
 by LU and solved with iterative refinement; the refinement steps and the final residual
 are recorded.
 
+**Thin necks: the compartment pressure.**  A body made of bulbs joined by a thin tube
+(a tethered vesicle: mother and daughter) has, besides n, a near-null mode of the single
+layer: a uniform normal traction on one compartment balanced on the other, i.e. a
+difference of interior pressure between the bulbs.  Its only effect is a Poiseuille flow
+through the tube, whose flux is ~ r^4 / L of the pressure difference (tube radius r, length
+L), so the singular value of that mode falls as r^4 / L (7.8e-10 of the largest at r =
+0.0082, L = 6.1; ``studies/stall_diagnosis.py``).  The solve then determines the mode's
+amplitude only to ~ eps / sigma: a noise that grows without bound as the tube thins.  The
+continuum solution has a uniform interior pressure (the fluid inside a translating rigid
+body is at rest in its frame).  With ``uniform_pressure`` that physics fixes the mode:
+for every thin neck (:func:`compartments`) the near-null direction v is found by two steps
+of inverse iteration from the uniform normal traction on the far compartment, and the
+solution is moved along v until the interior pressures at the bulbs' centres
+(:func:`axis_pressure_rows`) are equal.  The move changes S t by sigma |c|: at rounding
+level (the residual is recorded before and after).
+
 The traction t_rig is the force per area the fluid exerts on the body (docs/theory.md,
 t = -(3/2) e_z on the unit sphere); ``drag = -Int t_z dS`` (6 pi for the unit sphere).
 The rigid-body velocity U of a vesicle then follows from force balance, U = -Bo V / D.
@@ -28,7 +44,15 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .quadrature import gauss_legendre, interpolation_matrix
 from .single_layer import single_layer_matrix
+
+#: a neck is thin (its compartments get the uniform-pressure condition) when its radius is
+#: below this fraction of the smaller of the two bulbs it joins
+NECK_RATIO = 0.5
+#: sub-panels per panel of the interior-pressure quadrature (the bulb centres lie at a
+#: bulb radius from the surface, panels may be longer)
+PRESSURE_SUBPANELS = 4
 
 
 @dataclass
@@ -42,6 +66,11 @@ class RigidTraction:
     residual: float          # max |S t - e_z| on the nodes
     refinement_steps: int
     n_unknowns: int
+    compartments: int = 1           # bulbs joined by thin necks (uniform_pressure only)
+    pressure_correction: float = 0.0   # max |move along the near-null modes| / max |t|
+    pressure_mismatch: float = 0.0     # max interior-pressure difference before the move
+    residual_uncorrected: float = np.nan   # max |S t - e_z| before the move
+    krylov_iterations: int = 0         # GMRES iterations (PreconditionedResistance only)
 
 
 class ResistanceOperator:
@@ -66,6 +95,16 @@ class ResistanceOperator:
         self.lu = scipy.linalg.lu_factor(scaled, check_finite=False)
         self.n_nodes = N
 
+    def apply_inverse(self, v):
+        """The factorised deflated operator's inverse applied to v (no refinement)."""
+        return scipy.linalg.lu_solve(self.lu, v * self.row_scale,
+                                     check_finite=False) * self.col_scale
+
+    def apply_inverse_transpose(self, v):
+        """Its transpose's inverse applied to v."""
+        return scipy.linalg.lu_solve(self.lu, v / self.col_scale, trans=1,
+                                     check_finite=False) / self.row_scale
+
     def solve(self, rhs, max_refinement=3):
         """Solve the deflated system for the velocity ``rhs`` = [u_r; u_z] at the nodes.
 
@@ -74,10 +113,7 @@ class ResistanceOperator:
         """
         rhs = np.asarray(rhs, dtype=float)
 
-        def apply_inverse(v):
-            return scipy.linalg.lu_solve(self.lu, v * self.row_scale,
-                                         check_finite=False) * self.col_scale
-
+        apply_inverse = self.apply_inverse
         t = apply_inverse(rhs)
         res = rhs - self.deflated @ t
         norm = np.max(np.abs(res))
@@ -97,17 +133,201 @@ class ResistanceOperator:
         return t, steps, residual
 
 
-def rigid_traction(mer, S=None, operator=None):
-    """Traction on the rigid body of meridian ``mer`` translating with velocity e_z."""
+class PreconditionedResistance:
+    """The deflated single layer of a shape solved by GMRES, preconditioned by the LU of a
+    nearby shape's operator (a :class:`ResistanceOperator` on the same nodes).
+
+    Along an outer iteration the shape changes little, so the preconditioned operator is
+    the identity but for a few outlying eigenvalues and GMRES converges in a few
+    iterations: a matrix product and a triangular solve each, against an LU of (2 N)^3
+    flops.  If it does not reach ``rtol`` in ``max_iter`` iterations the operator is
+    factorised after all (``fallback``, which the caller may keep as the next
+    preconditioner).  :meth:`apply_inverse` and :meth:`apply_inverse_transpose` are the
+    preconditioner's (an approximate inverse).
+    """
+
+    def __init__(self, mer, preconditioner, S=None, rtol=1e-15, max_iter=40):
+        if preconditioner.n_nodes != mer.n_nodes:
+            raise ValueError("the preconditioner must be an operator on the same nodes")
+        self.mer = mer
+        self.S = single_layer_matrix(mer) if S is None else S
+        self.n_nodes = mer.n_nodes
+        nr, nz = mer.normal
+        w = (2.0 * np.pi * mer.r * mer.ds).ravel()
+        self.weights = np.concatenate([w, w])
+        self.normal = np.concatenate([nr.ravel(), nz.ravel()])
+        area = float(np.sum(w))
+        self.alpha = (2.0 / 3.0) * np.sqrt(area / (4.0 * np.pi)) / area
+        self.preconditioner = preconditioner
+        self.rtol, self.max_iter = rtol, max_iter
+        self.fallback = None
+        self.iterations = 0
+
+    def matvec(self, v):
+        return self.S @ v + self.alpha * self.normal * np.dot(self.weights * self.normal, v)
+
+    def apply_inverse(self, v):
+        return self.preconditioner.apply_inverse(v)
+
+    def apply_inverse_transpose(self, v):
+        return self.preconditioner.apply_inverse_transpose(v)
+
+    def solve(self, rhs):
+        """As :meth:`ResistanceOperator.solve`: (density, iterations, residual)."""
+        rhs = np.asarray(rhs, dtype=float)
+        t, its = _gmres_right(self.matvec, self.preconditioner.apply_inverse, rhs,
+                              self.rtol, self.max_iter)
+        self.iterations = its
+        res = np.max(np.abs(rhs - self.matvec(t)))
+        if not res <= 1e2 * np.finfo(float).eps * np.max(np.abs(rhs)):
+            self.fallback = ResistanceOperator(self.mer, self.S)
+            t, _, _ = self.fallback.solve(rhs)
+        residual = float(np.max(np.abs(self.S @ t - rhs)))
+        return t, its, residual
+
+
+def _gmres_right(matvec, precondition, b, rtol, max_iter):
+    """GMRES (modified Gram-Schmidt, no restart) on A M^-1 y = b, x = M^-1 y; x0 = M^-1 b.
+
+    Returns (x, iterations)."""
+    x0 = precondition(b)
+    r0 = b - matvec(x0)
+    beta = np.linalg.norm(r0)
+    if beta <= rtol * np.linalg.norm(b):
+        return x0, 0
+    n = b.size
+    Q = np.zeros((max_iter + 1, n))
+    Z = np.zeros((max_iter, n))
+    Hm = np.zeros((max_iter + 1, max_iter))
+    Q[0] = r0 / beta
+    k = 0
+    for k in range(max_iter):
+        Z[k] = precondition(Q[k])
+        w = matvec(Z[k])
+        for i in range(k + 1):
+            Hm[i, k] = np.dot(Q[i], w)
+            w -= Hm[i, k] * Q[i]
+        Hm[k + 1, k] = np.linalg.norm(w)
+        e = np.zeros(k + 2)
+        e[0] = beta
+        y, *_ = np.linalg.lstsq(Hm[:k + 2, :k + 1], e, rcond=None)
+        est = np.linalg.norm(Hm[:k + 2, :k + 1] @ y - e)
+        if Hm[k + 1, k] == 0.0 or est <= rtol * np.linalg.norm(b):
+            break
+        Q[k + 1] = w / Hm[k + 1, k]
+    return x0 + y @ Z[:k + 1], k + 1
+
+
+def rigid_traction(mer, S=None, operator=None, uniform_pressure=False):
+    """Traction on the rigid body of meridian ``mer`` translating with velocity e_z.
+
+    With ``uniform_pressure`` the near-null compartment modes of thin necks are fixed by
+    equal interior pressures (module docstring; a body without a thin neck is unaffected).
+    """
     op = ResistanceOperator(mer, S) if operator is None else operator
     N = mer.n_nodes
     rhs = np.zeros(2 * N)
     rhs[N:] = 1.0
     t, steps, residual = op.solve(rhs)
+    extra = {}
+    if isinstance(op, PreconditionedResistance):
+        extra["krylov_iterations"] = steps
+    if uniform_pressure:
+        t, fields = equalise_pressures(op, mer, t)
+        extra.update(fields)
+        if extra["compartments"] > 1:
+            extra["residual_uncorrected"] = residual
+            residual = float(np.max(np.abs(op.S @ t - rhs)))
     w = op.weights[:N]
     drag = -float(np.sum(w * t[N:]))
     null = float(np.sum(op.weights * op.normal * t) / np.sum(op.weights * np.abs(t)))
     return RigidTraction(traction_r=t[:N].reshape(mer.r.shape),
                          traction_z=t[N:].reshape(mer.r.shape), drag=drag,
                          null_component=null, residual=residual,
-                         refinement_steps=steps, n_unknowns=2 * N)
+                         refinement_steps=steps, n_unknowns=2 * N, **extra)
+
+
+def compartments(mer, neck_ratio=NECK_RATIO):
+    """The bulbs of a meridian joined by thin necks, from the front pole.
+
+    Returns (centres, necks): the axial positions z of the bulbs' widest points and of the
+    necks between them (one fewer).  Bulbs are the local maxima of r at the nodes; a local
+    minimum between two of them is a thin neck when r there is below ``neck_ratio`` times
+    the smaller bulb's radius; of bulbs not separated by a thin neck the widest is kept.
+    """
+    r, z = mer.r.ravel(), mer.z.ravel()
+    peaks = [i for i in range(1, r.size - 1) if r[i] >= r[i - 1] and r[i] > r[i + 1]]
+    if not peaks:
+        return np.array([z[np.argmax(r)]]), np.array([])
+    bulbs, necks = [peaks[0]], []
+    for p in peaks[1:]:
+        a = bulbs[-1]
+        k = a + int(np.argmin(r[a:p + 1]))
+        if r[k] < neck_ratio * min(r[a], r[p]):
+            bulbs.append(p)
+            necks.append(k)
+        elif r[p] > r[a]:
+            bulbs[-1] = p            # the same compartment: keep its widest point
+    return z[bulbs], z[necks]
+
+
+def axis_pressure_rows(mer, z_axis, subpanels=PRESSURE_SUBPANELS):
+    """Rows P (len(z_axis), 2 N): P @ [t_r; t_z] is the pressure of the single layer
+    u = -(1/(8 pi)) Int G . t dS at the axis points (0, z_axis) (off the surface).
+
+    The Stokeslet's pressure is 2 d . f / |d|^3 (d = x0 - x); on the axis its ring
+    integral is exact, 2 pi r (-r t_r + (z0 - z) t_z) (2 / |d|^3); along the meridian each
+    panel's interpolant is integrated on ``subpanels`` sub-panels with its own
+    Gauss-Legendre rule.  For t = n on a closed surface the interior pressure is 1.
+    """
+    n = mer.n
+    xq, wq = gauss_legendre(n)
+    edges = np.linspace(-1.0, 1.0, subpanels + 1)
+    u = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * xq for a, b in zip(edges[:-1],
+                                                                              edges[1:])])
+    wu = np.concatenate([0.5 * (b - a) * wq for a, b in zip(edges[:-1], edges[1:])])
+    E = interpolation_matrix(n, u)                       # (n sub, n)
+    rq, zq = mer.r @ E.T, mer.z @ E.T                    # (P, n sub)
+    speed = np.hypot(mer.dr @ E.T, mer.dz @ E.T)
+    ring = 2.0 * np.pi * rq * speed * wu[None, :]
+    z_axis = np.atleast_1d(np.asarray(z_axis, dtype=float))
+    out = np.empty((len(z_axis), 2 * mer.n_nodes))
+    for i, z0 in enumerate(z_axis):
+        dz = z0 - zq
+        kern = -(1.0 / (8.0 * np.pi)) * ring * 2.0 / (rq * rq + dz * dz) ** 1.5
+        # back to the node values through the interpolation matrix, panel by panel
+        out[i, :mer.n_nodes] = ((kern * -rq) @ E).ravel()
+        out[i, mer.n_nodes:] = ((kern * dz) @ E).ravel()
+    return out
+
+
+def equalise_pressures(op, mer, t, neck_ratio=NECK_RATIO, inverse_steps=2):
+    """Move the solution t of the deflated system along the near-null compartment modes
+    until the interior pressures at the bulbs' centres are equal (module docstring).
+
+    Returns (t, dict of the RigidTraction fields compartments, pressure_correction,
+    pressure_mismatch)."""
+    centres, necks = compartments(mer, neck_ratio)
+    q = len(necks)
+    info = dict(compartments=q + 1)
+    if q == 0:
+        return t, info
+    N = mer.n_nodes
+    nr, nz = mer.normal
+    normal = np.concatenate([nr.ravel(), nz.ravel()])
+    z2 = np.concatenate([mer.z.ravel(), mer.z.ravel()])
+    # the uniform normal traction beyond each neck, then inverse iteration toward the
+    # near-null right singular vectors (their singular values are well separated from the
+    # rest: a factor ~190 at r = 0.0082)
+    V = np.column_stack([np.where(z2 > zn, normal, 0.0) for zn in necks])
+    for _ in range(inverse_steps):
+        V = np.column_stack([op.apply_inverse(op.apply_inverse_transpose(v)) for v in V.T])
+        V, _ = np.linalg.qr(V)
+    P = axis_pressure_rows(mer, centres)
+    D = P[1:] - P[:-1]                       # pressure differences of neighbouring bulbs
+    mismatch = D @ t
+    coef = np.linalg.solve(D @ V, -mismatch)
+    move = V @ coef
+    info.update(pressure_correction=float(np.max(np.abs(move)) / np.max(np.abs(t))),
+                pressure_mismatch=float(np.max(np.abs(mismatch))))
+    return t + move, info

@@ -4,8 +4,10 @@ atomically to an HDF5 file (layout: :mod:`tether.steady.files`).  A solver that 
 converge exits with status 3, writes nothing at the output path and explains why on
 stderr."""
 import logging
+import math
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from .. import scene
@@ -59,6 +61,30 @@ def add_parser(sub):
                                                 MAX_PANELS_MAX),
                    default=240, help=f"refuse shapes that need more panels, in "
                    f"[{MAX_PANELS_MIN}, {MAX_PANELS_MAX}] (default 240)")
+    p.add_argument("--thin-tethers", action="store_true",
+                   help="the solver settings for thin tethers (r below ~0.01, Bo up to "
+                   f"{scene.BO_MAX:g}): the rigid traction's compartment mode fixed by equal "
+                   "interior pressures, rounding-aware convergence tests, the resistance "
+                   "problems of an outer iteration solved by GMRES on one LU, a frozen-"
+                   "traction homotopy when a step's first Newton fails, no Newton-Krylov "
+                   "rescue (docs/theory.md section 4; BENCHMARKS.md section 5)")
+    p.add_argument("--predictor", choices=("secant", "aligned"), default="secant",
+                   help="continuation predictor: 'secant' extrapolates pointwise in the "
+                   "normalised arclength, 'aligned' first aligns the tether's junctions "
+                   "(longer steps on long tethers; default secant)")
+    p.add_argument("--max-bo-step", type=real_in("--max-bo-step", 0.0, scene.BO_MAX,
+                                                 low_open=True),
+                   default=40.0, help=f"largest continuation step in Bo, in (0, "
+                   f"{scene.BO_MAX:g}] (default 40)")
+    p.add_argument("--max-bo-step-fraction", type=real_in("--max-bo-step-fraction", 0.0, 1.0,
+                                                          low_open=True),
+                   default=None, help="largest continuation step in Bo relative to Bo, in "
+                   "(0, 1] (default: no such bound)")
+    p.add_argument("--path-mesh-tol", type=real_in("--path-mesh-tol", TOL_MIN, TOL_MAX),
+                   default=None, help="panel refinement tolerance of the continuation "
+                   f"steps, in [{TOL_MIN:g}, {TOL_MAX:g}] (default: --mesh-tol); the "
+                   "state reached is then solved again at --mesh-tol and the file "
+                   "records both meshes' measurements (mesh_check_* attributes)")
     add_threads_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
@@ -89,6 +115,37 @@ def read_seed(path, order):
     return seed
 
 
+#: with --thin-tethers a step of up to THIN_EASY_OUTER outer iterations lets the next one
+#: grow, one of more than THIN_HARD_OUTER shrink: beyond Bo ~ 900 at Delta = 0.93 the
+#: outer map has an eigenvalue above 1 and Anderson mixing needs 14-25 iterations on every
+#: step, however short (BENCHMARKS.md section 5)
+THIN_EASY_OUTER = 20
+THIN_HARD_OUTER = 35
+
+#: the quantities compared between the two meshes of --path-mesh-tol
+MESH_CHECK = ("velocity", "tether_radius", "tether_length", "daughter_radius",
+              "junction_tension")
+
+
+def mesh_check(state, m, other, other_mesh_tol):
+    """Attributes comparing a state with the same state on another mesh (``other``):
+    mesh_check_<q> the other mesh's value of each quantity q of MESH_CHECK,
+    mesh_check_difference the largest relative difference (NaN-free quantities only)."""
+    from ..analysis.measure import measure, profile_from_state
+
+    mo = measure(profile_from_state(other))
+    mine = dict(m, velocity=state.velocity)
+    theirs = dict(mo, velocity=other.velocity)
+    out = dict(mesh_check_mesh_tol=other_mesh_tol, mesh_check_n_panels=other.mesh.n_panels)
+    diffs = []
+    for q in MESH_CHECK:
+        out[f"mesh_check_{q}"] = theirs[q]
+        if math.isfinite(mine[q]) and math.isfinite(theirs[q]):
+            diffs.append(abs(mine[q] - theirs[q]) / abs(mine[q]))
+    out["mesh_check_difference"] = max(diffs) if diffs else math.nan
+    return out
+
+
 def run(args):
     check_output_path("--out", args.out)
     seed = read_seed(args.seed, args.order) if args.seed else None
@@ -98,8 +155,14 @@ def run(args):
     from ..steady.state import ConvergenceError, ResolutionError, SteadySettings
 
     set_threads(args.threads)
+    thin = dict(uniform_pressure=True, reuse_factorisation=True, frozen_homotopy=True,
+                rounding_floors=True, newton_krylov=False) if args.thin_tethers else {}
     settings = SteadySettings(n=args.order, mesh_tol=args.mesh_tol, tol=args.tol,
-                              max_panels=args.max_panels)
+                              max_panels=args.max_panels, **thin)
+    final = None
+    if args.path_mesh_tol is not None and args.path_mesh_tol != args.mesh_tol:
+        final = settings
+        settings = replace(settings, mesh_tol=args.path_mesh_tol)
     quiet = args.quiet
 
     def progress(msg):
@@ -110,15 +173,22 @@ def run(args):
     t0 = time.perf_counter()
     try:
         state, path = continuation(args.delta, args.bo, seed=seed, settings=settings,
-                                   bond_step=args.bo_step, progress=progress)
+                                   bond_step=args.bo_step, progress=progress,
+                                   predictor=args.predictor,
+                                   max_bond_step=args.max_bo_step, final_settings=final,
+                                   easy_outer=THIN_EASY_OUTER if args.thin_tethers else 14,
+                                   hard_outer=THIN_HARD_OUTER if args.thin_tethers else None,
+                                   max_fraction=args.max_bo_step_fraction)
     except (ConvergenceError, ResolutionError) as exc:
         print(f"tether steady: no stationary state written: {exc}", file=sys.stderr)
         return 3
     m = measure(profile_from_state(state))
     total = time.perf_counter() - t0
-    write_state(args.out, state, m, settings, path_record=path,
-                extra=dict(continuation_seconds=total, continuation_steps=len(path),
-                           seed=str(args.seed or "")))
+    extra = dict(continuation_seconds=total, continuation_steps=len(path),
+                 seed=str(args.seed or ""))
+    if final is not None:
+        extra.update(mesh_check(state, m, state.info["path_state"], args.path_mesh_tol))
+    write_state(args.out, state, m, final or settings, path_record=path, extra=extra)
     progress(f"wrote {args.out}: U = {state.velocity:.10g}, tether radius "
              f"{m['tether_radius']:.6g}, length {m['tether_length']:.6g}, residual "
              f"{state.info['residual']:.1e}, {total:.1f} s")

@@ -7,7 +7,10 @@ Layout of a ``tether steady`` file:
   ``aspect_ratio``, ``area_rel_error``, ``volume_rel_error``, ``residual``, ``n_nodes``,
   ``wall_seconds``, ``version`` (the interface other tools read), plus the alternative
   measurements of :mod:`tether.analysis.measure`, ``has_tether``, ``drag``, ``pressure``,
-  ``force_balance_error``, ``outer_iterations``, ``remeshes``, ``format``;
+  ``force_balance_error``, ``outer_iterations``, ``remeshes``, ``format``; with the
+  thin-tether settings also ``compartments``, ``pressure_correction``, ``homotopies``, and
+  with ``tether steady --path-mesh-tol`` the other mesh's measurements
+  (``mesh_check_*``, :func:`tether.cli.steady.mesh_check`);
 * datasets ``s``, ``r``, ``z``, ``tension``: the meridian from the front pole (bottom,
   s = 0) to the rear pole, at the panel ends and collocation nodes in order of s;
 * group ``solver``: the collocation state (``breaks``, ``X``, ``t_n``, ``t_tau``, attribute
@@ -75,6 +78,11 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
         bie_seconds=info["bie_seconds"], newton_seconds=info["newton_seconds"],
         traction_residual=info["traction_residual"], n_panels=state.mesh.n_panels,
         noise_floor=info.get("noise_floor", 0.0))
+    if settings.uniform_pressure:
+        # the thin-tether settings' own record (absent from files of the default settings)
+        attrs.update(compartments=info.get("compartments", 1),
+                     pressure_correction=info.get("pressure_correction", 0.0),
+                     homotopies=info.get("homotopies", 0))
     for k, v in measurements.items():
         attrs.setdefault(k, v)
     if extra:

@@ -21,7 +21,8 @@ KRYLOV_VERBOSE = False
 KRYLOV_INNER = 60
 
 
-def newton_krylov_full(mesh, X, t_n, t_tau, delta, bond, max_iter=40):
+def newton_krylov_full(mesh, X, t_n, t_tau, delta, bond, max_iter=40,
+                       uniform_pressure=False):
     """Newton-Krylov solve of the coupled problem C(X, t_rig(X)) = 0 on a fixed mesh.
 
     Returns (X, t_n, t_tau, residual evaluations, seconds) or raises ConvergenceError.
@@ -39,7 +40,7 @@ def newton_krylov_full(mesh, X, t_n, t_tau, delta, bond, max_iter=40):
         Xt = Y * xs
         if not admissible(lay, Xt):
             return np.full(lay.size, 1e6)
-        tn, tt, *_ = rigid_traction_at_nodes(mesh, Xt)
+        tn, tt, *_ = rigid_traction_at_nodes(mesh, Xt, uniform_pressure)
         return problem.residual(Xt, tn, tt) / rs
 
     ends, nodes, p = lay.split(X)
@@ -65,7 +66,7 @@ def newton_krylov_full(mesh, X, t_n, t_tau, delta, bond, max_iter=40):
     Xs = Ys * xs
     if not admissible(lay, Xs):
         raise ConvergenceError("Newton-Krylov on the full problem: inadmissible shape")
-    tn, tt, *_ = rigid_traction_at_nodes(mesh, Xs)
+    tn, tt, *_ = rigid_traction_at_nodes(mesh, Xs, uniform_pressure)
     return Xs, tn, tt, evaluations[0], time.perf_counter() - t0
 
 
@@ -75,7 +76,8 @@ def rescue(mesh, X, t_n, t_tau, delta, bond, settings, krylov, failure, why, pro
     Returns (X, traction vector [t_n; t_tau]) or raises ConvergenceError naming both."""
     try:
         X, t_n_k, t_tau_k, nev, secs = newton_krylov_full(
-            mesh, X, t_n, t_tau, delta, bond, settings.krylov_iterations)
+            mesh, X, t_n, t_tau, delta, bond, settings.krylov_iterations,
+            settings.uniform_pressure)
     except ConvergenceError as kexc:
         krylov["failure"] = str(kexc)[:200]
         raise ConvergenceError(f"{failure}; rescue by {kexc}") from kexc

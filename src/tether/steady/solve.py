@@ -50,7 +50,7 @@ from . import shape_equation as se
 from .anderson import Anderson
 from .collocation import Layout
 from .mesh import adapted_breaks, remesh_state
-from .problem import ShapeProblem, rigid_traction_at_nodes
+from .problem import ShapeProblem, frozen_homotopy, rigid_traction_at_nodes
 from .rescue import rescue
 from .seeds import spheroid_guess
 from .state import ConvergenceError, ResolutionError, SteadySettings, SteadyState, \
@@ -65,6 +65,7 @@ class SolveLog:
     outer_iterations: int = 0
     bie_seconds: float = 0.0
     newton_seconds: float = 0.0
+    homotopies: int = 0
     krylov: dict = field(default_factory=lambda: dict(used=False, evaluations=0,
                                                       seconds=0.0, failure=""))
 
@@ -74,8 +75,14 @@ class SolveLog:
         return settings.newton_krylov and not (k["used"] or k["failure"])
 
 
-def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress=None):
+def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress=None,
+                    anchor=None):
     """The fixed point t <- t_rig(shape(t)) on one mesh, with its two rescues.
+
+    ``anchor``: a converged state on this mesh.  With ``settings.frozen_homotopy`` a
+    frozen-traction Newton that fails is retried by continuation
+    (:func:`tether.steady.problem.frozen_homotopy`) from the anchor (first iteration) or
+    from the previous iterate and the traction it solved.
 
     Returns (X, traction vector [t_n; t_tau], rigid-traction result, operator, meridian,
     noise floor) of the converged iterate; the noise floor is the larger of the traction
@@ -90,28 +97,50 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
     stagnated_at = 0.0
     level_start = (X.copy(), t_n.copy(), t_tau.copy())
     history = record.history
+    factorised = None
+    # a solution of the frozen-traction problem and its (delta, bond, traction): the
+    # converged state the step started from, then each iterate with the traction it was
+    # solved for; a frozen Newton that fails is retried by homotopy from it
+    frozen = None if anchor is None else (anchor.delta, anchor.bond, anchor.X, anchor.t_n,
+                                          anchor.t_tau)
     for _ in range(settings.max_outer):
         record.outer_iterations += 1
         t0 = time.perf_counter()
         # inexact inner solves: no need to converge the shape far below the outer error
         inner_tol = max(settings.newton_tol, 1e-3 * last_change)
+        floor = 1e3 * settings.newton_tol if settings.rounding_floors else None
         try:
             X_new, its, nres = problem.newton(X, tvec[:Pn].reshape(mesh.nodes.shape),
                                               tvec[Pn:].reshape(mesh.nodes.shape),
-                                              tol=inner_tol, max_iter=settings.max_newton)
+                                              tol=inner_tol, max_iter=settings.max_newton,
+                                              floor=floor)
         except ConvergenceError as exc:
-            # rescue 1: the frozen-traction problem has no nearby solution (nearly
-            # singular): solve the full problem by Newton-Krylov from this level's start,
-            # then go on
-            if not record.may_rescue(settings):
-                raise
-            X, tvec = rescue(mesh, *level_start, delta, bond, settings, record.krylov,
-                             str(exc), f"frozen-traction Newton failed ({exc})", progress)
-            acc = Anderson(settings.anderson)
-            last_change = 1.0
-            continue
+            X_new = _homotopy(mesh, frozen, delta, bond, tvec, settings, inner_tol, floor) \
+                if frozen is not None and settings.frozen_homotopy else None
+            if X_new is None:
+                # rescue 1: the frozen-traction problem has no nearby solution (nearly
+                # singular): solve the full problem by Newton-Krylov from this level's
+                # start, then go on
+                if not record.may_rescue(settings):
+                    raise
+                X, tvec = rescue(mesh, *level_start, delta, bond, settings, record.krylov,
+                                 str(exc), f"frozen-traction Newton failed ({exc})",
+                                 progress)
+                acc = Anderson(settings.anderson)
+                last_change = 1.0
+                frozen = None
+                continue
+            its, nres = -1, np.nan
+            record.homotopies += 1
+        frozen = (delta, bond, X_new, tvec[:Pn].reshape(mesh.nodes.shape),
+                  tvec[Pn:].reshape(mesh.nodes.shape))
         t1 = time.perf_counter()
-        t_n_new, t_tau_new, rig, op, mer = rigid_traction_at_nodes(mesh, X_new)
+        t_n_new, t_tau_new, rig, op, mer = rigid_traction_at_nodes(
+            mesh, X_new, settings.uniform_pressure, factorised)
+        if settings.reuse_factorisation:
+            # this mesh's last LU preconditions the next resistance solves
+            factorised = getattr(op, "fallback", None) or (
+                op if isinstance(op, ResistanceOperator) else factorised)
         t2 = time.perf_counter()
         record.newton_seconds += t1 - t0
         record.bie_seconds += t2 - t1
@@ -127,7 +156,8 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
         if progress:
             progress(f"Bo {bond:g} Delta {delta:g}: iteration {record.outer_iterations}, "
                      f"panels {mesh.n_panels}, traction change {dt:.2e}, U {U:.8g}")
-        exact_inner = inner_tol <= settings.newton_tol * 1.0001
+        exact_inner = inner_tol <= (1e-2 * settings.tol if settings.rounding_floors
+                                    else settings.newton_tol * 1.0001)
         # the state change stagnates at the rounding noise of very thin tethers (~1e-9 at
         # r ~ 0.007) and the traction change too (~1e-8 for r ~ 0.008): accept when both
         # have stopped decreasing over the last 6 iterations below 1e3 tol and 1e2 tol
@@ -137,7 +167,15 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
                      and min(recent[3:]) >= 0.5 * min(recent[:3]))
         stagnated_t = (len(recent_t) == 6 and dt < 1e2 * settings.tol
                        and min(recent_t[3:]) >= 0.5 * min(recent_t[:3]))
-        if exact_inner and (dt < settings.tol or stagnated_t) and (
+        # with rounding_floors also: U has settled to tol over the last three iterations
+        # while both changes lie in their noise bands (on the thinnest tethers the
+        # traction's ill-determined tube modes keep dt at ~1e-7, dx at ~1e-6 in Q near
+        # the neck, while U is steady to ~3e-10: BENCHMARKS.md section 5)
+        velocities = [h["velocity"] for h in history[-4:]]
+        settled = (settings.rounding_floors and exact_inner and len(velocities) == 4
+                   and dt < 1e2 * settings.tol and dx < 1e3 * settings.tol
+                   and np.ptp(velocities) <= settings.tol * abs(U))
+        if settled or exact_inner and (dt < settings.tol or stagnated_t) and (
                 dx < settings.tol or stagnated):
             tvec = tnew
             converged = True
@@ -157,15 +195,28 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
         t_cur = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
         X, tvec = rescue(mesh, X, *t_cur, delta, bond, settings, record.krylov, message,
                          "outer iteration stalled", progress)
-        _, _, rig, op, mer = rigid_traction_at_nodes(mesh, X)
+        _, _, rig, op, mer = rigid_traction_at_nodes(mesh, X, settings.uniform_pressure)
     return X, tvec, rig, op, mer, stagnated_at
+
+
+def _homotopy(mesh, start, delta, bond, tvec, settings, tol, floor):
+    """The frozen-traction problem for ``tvec`` by continuation from ``start`` (delta,
+    bond, X, t_n, t_tau; X solves the frozen problem for that traction), or None."""
+    Pn = mesh.n_panels * mesh.n
+    try:
+        return frozen_homotopy(
+            mesh, start, (delta, bond, tvec[:Pn].reshape(mesh.nodes.shape),
+             tvec[Pn:].reshape(mesh.nodes.shape)), tol=tol, max_iter=settings.max_newton,
+            floor=floor)
+    except ConvergenceError:
+        return None
 
 
 def _start(delta, seed, settings):
     """Mesh, unknowns and traction to start from: the seed's, or the spheroid guess."""
     if seed is None:
         mesh, X = spheroid_guess(delta, settings)
-        t_n, t_tau, *_ = rigid_traction_at_nodes(mesh, X)
+        t_n, t_tau, *_ = rigid_traction_at_nodes(mesh, X, settings.uniform_pressure)
         return mesh, X, t_n, t_tau
     if seed.n != settings.n:
         raise ValueError(f"seed has {seed.n} nodes per panel, settings {settings.n}")
@@ -189,11 +240,15 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
                          f"{settings.initial_panels}")
     t_start = time.perf_counter()
     mesh, X, t_n, t_tau = _start(delta, seed, settings)
+    anchor = seed.info.get("anchor") if seed is not None else None
+    if anchor is not None and not np.array_equal(anchor.breaks, mesh.breaks):
+        anchor = None
     record = SolveLog()
     remeshes = 0
     while True:
         X, tvec, rig, op, mer, stagnated_at = outer_iteration(
-            mesh, X, t_n, t_tau, delta, bond, settings, record, progress)
+            mesh, X, t_n, t_tau, delta, bond, settings, record, progress, anchor)
+        anchor = None                  # only the seed's mesh has it
         Pn = mesh.n_panels * mesh.n
         t_n, t_tau = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
         nodes = Layout(mesh, se.N_COMP, se.N_PARAM).split(X)[1]
@@ -217,9 +272,11 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
     state.info = dict(history=record.history, outer_iterations=record.outer_iterations,
                       remeshes=remeshes, bie_seconds=record.bie_seconds,
                       newton_seconds=record.newton_seconds, noise_floor=stagnated_at,
+                      homotopies=record.homotopies,
                       krylov_used=krylov["used"], krylov_evaluations=krylov["evaluations"],
                       krylov_seconds=krylov["seconds"], krylov_failure=krylov["failure"],
-                      traction_residual=rig.residual,
+                      traction_residual=rig.residual, compartments=rig.compartments,
+                      pressure_correction=rig.pressure_correction,
                       wall_seconds=time.perf_counter() - t_start)
     state.info.update(independent_checks(state, op, mer))
     return state

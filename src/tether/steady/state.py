@@ -37,6 +37,25 @@ class SteadySettings:
     anderson: int = 12
     newton_krylov: bool = True  # rescue by Newton-Krylov on the full problem
     krylov_iterations: int = 40
+    # the rigid traction's compartment modes fixed by equal interior pressures across thin
+    # necks (tether.bie.rigid): without it the traction carries a noise ~ eps L / r^4 that
+    # stalls the outer iteration on thin tethers (BENCHMARKS.md section 5)
+    uniform_pressure: bool = False
+    # solve the resistance problems of an outer iteration by GMRES preconditioned with the
+    # LU of the first one on the same mesh (tether.bie.rigid.PreconditionedResistance)
+    # instead of a new LU each: the traction agrees to rounding, the cost per iteration
+    # falls from (2 N)^3 to a few (2 N)^2
+    reuse_factorisation: bool = False
+    # when the first frozen-traction Newton of a continuation step fails, reach its
+    # solution by continuation from the converged state the step started from
+    # (tether.steady.problem.frozen_homotopy) before any rescue or step halving
+    frozen_homotopy: bool = False
+    # convergence tests that know the rounding floors of thin tethers: the inner Newton
+    # stops when full steps below 1e3 newton_tol no longer halve its residual; an inner
+    # solve 100 times tighter than tol counts as exact for the outer acceptance (without
+    # it, a traction change stagnating above tol keeps the inner tolerance inexact and the
+    # stagnation test never applies)
+    rounding_floors: bool = False
 
 
 

@@ -1,0 +1,133 @@
+"""Build the write-up data/<run>/paper/range.md of the experimental range: what the paper's
+Eq. (5) (gamma ~ 1/(2 r^2)) and Eq. (9) (the tether force balance) do up to Bo = 5000,
+where a tether exists, and why the default settings stalled on thin tethers.
+
+Every number is read from a generated file; no timing is quoted except the chains' CPU
+seconds of the checks table (they are the benchmark of the range).  The figures are
+linked relative to the write-up.  Usage:
+
+    python paper/build_range.py OUT.md CHECKS.md CHAINS.csv ASYMPTOTE.json ONSET.csv
+        STALL.json SWEEP_LAMBDA.json
+"""
+import json
+import sys
+
+import pandas as pd
+
+from tether.atomic import atomic_output
+
+
+def reach_section(checks_md, chains):
+    far = chains.sort_values("thinnest_radius").iloc[0]
+    lines = ["## 1. The families up to Bo = 5000", "",
+             "![reach](../figures/range_reach.png)", "",
+             f"Each excess area is one continuation chain from Bo = 0 (config/range.yaml). "
+             f"The thinnest tether is r = {far['thinnest_radius']:.3g} at Delta = "
+             f"{far['delta']:g} (L/(2r) = {far['largest_aspect_ratio']:.0f}).  Every listed "
+             "state is solved on two meshes; the table gives both checks.", "",
+             checks_md.strip(), ""]
+    return lines
+
+
+def eq5_section(fit):
+    f = fit["fits"]
+    pw, lg, one = f["power"], f["log"], f["power_to_one"]
+    tends = "does not tend to 1" if pw["y_inf_ci_high"] < 1 else "is consistent with 1"
+    return ["## 2. Eq. (5): the tension at the mother junction", "",
+            "![junction](../figures/junction_asymptote.png)", "",
+            f"Over the {fit['n']} tethered states with r < {fit['max_radius']:g} (r from "
+            f"{fit['r_min']:.3g} to {fit['r_max']:.3g}; the range run and the default "
+            f"sweep), 2 r^2 gamma_j is {fit['y_at_r_min']:.4f} at the thinnest tether.  "
+            "Least-squares fits:", "",
+            "| model | limit r -> 0 | rate | rms residual |", "|---|---|---|---|",
+            f"| y_inf + a r^p | {pw['y_inf']:.4f} [{pw['y_inf_ci_low']:.4f}, "
+            f"{pw['y_inf_ci_high']:.4f}] (bootstrap 95 %) | p = {pw['p']:.3f} +- "
+            f"{pw['p_err']:.3f}, a = {pw['a']:.3f} | {pw['rms']:.1e} |",
+            f"| y_inf + a / ln(1/r) | {lg['y_inf']:.4f} +- {lg['y_inf_err']:.4f} | "
+            f"a = {lg['a']:.3f} | {lg['rms']:.1e} |",
+            f"| 1 + a r^p (limit imposed) | 1 | p = {one['p']:.3f}, a = {one['a']:.3f} | "
+            f"{one['rms']:.1e} |", "",
+            f"With the limit free, 2 r^2 gamma_j {tends} over this range: the power law "
+            f"fits with a residual {one['rms'] / pw['rms']:.0f} times smaller than the one "
+            "forced to 1.  The cylinder's balance gamma = 1/(2 r^2) is the paper's leading "
+            "order; at the junction the neck's meridional curvature and the friction "
+            "carried along the tube keep the tension below it, by a fraction that the "
+            "fits above extrapolate.", ""]
+
+
+def eq9_section(fit, sweep_fit):
+    lam = fit["lambda"]
+    rows = [f"| {k} | {v['n']} | {v['median']:.3f} |" for k, v in lam["by_aspect"].items()
+            if v["n"]]
+    return ["## 3. Eq. (9): the friction prefactor against the tether's slenderness", "",
+            "![lambda](../figures/lambda_aspect.png)", "",
+            f"lambda_i = 2 pi (1/r - 1/R2) / ((2/9) L Bo) of each of {lam['n']} states with "
+            f"L/(2r) >= {lam['min_aspect']:g} (model length, rear-pole R2), aspect ratios "
+            f"{lam['aspect_range'][0]:.0f} to {lam['aspect_range'][1]:.0f}: the largest "
+            f"{lam['max']:.3f}, {lam['at_max_aspect']:.3f} on the slenderest tether, "
+            f"against the paper's {sweep_fit['paper_lambda']} and the default sweep's fit "
+            f"through the origin {sweep_fit['lambda']:.3f} "
+            f"[{sweep_fit['ci_low']:.3f}, {sweep_fit['ci_high']:.3f}].", "",
+            "| L/(2r) | states | median lambda_i |", "|---|---|---|", *rows, ""]
+
+
+def onset_section(onset):
+    rows = []
+    for _, o in onset.iterrows():
+        if pd.notna(o["onset_bo"]):
+            rows.append(f"| {o['delta']:g} | {o['bracket_lo']:.4g} - {o['bracket_hi']:.4g} | "
+                        f"{o['tether_radius']:.3g} | {o['last_without_tether']:g} |")
+        else:
+            rows.append(f"| {o['delta']:g} | none | - | {o['last_without_tether']:g} |")
+    return ["## 4. Where a tether exists", "", "![onset](../figures/onset_map.png)", "",
+            "The smallest Bo at which the stationary shape has a tether of L/(2r) >= 5, "
+            "bracketed by continuation from Bo = 0, and the largest Bo computed at which the "
+            "shape has no tether at all (a prolate or pear shape):", "",
+            "| Delta | onset Bo | r there | last Bo without a tether |", "|---|---|---|---|",
+            *rows, ""]
+
+
+def stall_section(stall):
+    probes = {round(p["bo"]): p for p in stall["probes"]}
+    crossing = stall["crossing"]
+    lines = ["## 5. Why the default settings stalled near Bo = 900", "",
+             "(`studies/stall_diagnosis.py`; BENCHMARKS.md section 5.)", "",
+             "| Bo | r | sigma_min / sigma_max of the single layer | r^4 / L | traction "
+             "noise, plain / equal pressures | t change, panels split |",
+             "|---|---|---|---|---|---|"]
+    for bo in sorted(probes):
+        p = probes[bo]
+        c, q = p["conditioning"], p["quadrature"]["split_uniform_pressure"]
+        lines.append(f"| {p['bo']:.0f} | {p['tether_radius']:.4g} | {c['sigma_min']:.1e} | "
+                     f"{c['r4_over_L']:.1e} | {c['noise_plain']:.0e} / "
+                     f"{c['noise_uniform_pressure']:.0e} | {max(q['t_n'], q['t_tau']):.0e} |")
+    lines += ["", "| Bo | leading eigenvalue of the outer map |", "|---|---|"]
+    lines += [f"| {c['bo']:.0f} | {c['mu']:.3f} |" for c in crossing]
+    if stall.get("mu_crossing_bo"):
+        lines += ["", f"The outer fixed point's leading eigenvalue passes 1 at Bo = "
+                  f"{stall['mu_crossing_bo']:.0f}."]
+    return lines + [""]
+
+
+def main(out, checks_md, chains_csv, fit_json, onset_csv, stall_json, sweep_fit_json):
+    fit = json.load(open(fit_json))
+    stall = json.load(open(stall_json))
+    sweep_fit = json.load(open(sweep_fit_json))
+    chains = pd.read_csv(chains_csv)
+    onset = pd.read_csv(onset_csv)
+    lines = ["# The experimental range: stationary tethers up to Bo = 5000", "",
+             "The paper: \"Experimentally, the Bond number can easily span the [0, 5 x 10^3] "
+             "range\"; its Eqs. (5) and (9) are asymptotic in thin tethers.  This page is "
+             "generated from the range run (config/range.yaml); every number is read from "
+             "its outputs.", ""]
+    lines += reach_section(open(checks_md).read(), chains)
+    lines += eq5_section(fit)
+    lines += eq9_section(fit, sweep_fit)
+    lines += onset_section(onset)
+    lines += stall_section(stall)
+    with atomic_output(out) as tmp, open(tmp, "w") as fh:
+        fh.write("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])

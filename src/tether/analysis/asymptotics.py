@@ -1,0 +1,149 @@
+r"""The paper's thin-tether scalings over the experimental range.
+
+* Eq. (5), the tether balance gamma ~ kappa / (2 r^2) "at leading order in r/R << 1": does
+  y = 2 r^2 gamma_j (gamma_j the tension at the mother junction, r the tether radius there)
+  tend to 1 as r -> 0?  :func:`fit_junction_asymptote` fits, over the states with
+  r < ``max_radius``, three models by least squares:
+
+      power:     y = y_inf + a r^p          (y_inf, a, p free),
+      log:       y = y_inf + a / ln(1/r)    (y_inf, a free),
+      power, 1:  y = 1 + a r^p              (the limit imposed),
+
+  and gives y_inf of the power model with a bootstrap interval (states resampled).
+* Eq. (9), the force balance 2 pi (1/r - 1/R2) = (2/9) lambda L Bo: the friction
+  prefactor of each state, lambda_i = y / x (:func:`tether.analysis.fit.force_balance`,
+  the chosen definitions: the sphere-cylinder-sphere model length and the rear-pole R2),
+  against the tether's aspect ratio L / (2 r) (:func:`state_lambdas`).
+
+Usage: python -m tether.analysis.asymptotics OUT.json TABLE.csv [TABLE.csv ...]
+           [--max-radius 0.02] [--min-aspect 5] [--boot 1000]
+Rows of the tables are joined (a state listed twice, same (Delta, Bo), is kept once: the
+first table's).
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import curve_fit
+
+from ..atomic import atomic_output
+from .fit import CHOSEN, force_balance_terms
+
+MODELS = ("power", "log", "power_to_one")
+
+
+def _power(r, y_inf, a, p):
+    return y_inf + a * r ** p
+
+
+def _log(r, y_inf, a):
+    return y_inf + a / np.log(1.0 / r)
+
+
+def _power_to_one(r, a, p):
+    return 1.0 + a * r ** p
+
+
+def junction_balance(df):
+    """(r, y = 2 r^2 gamma_j) of the tethered rows of ``df``."""
+    ok = df["has_tether"].astype(bool) & np.isfinite(df["tether_radius"]) & \
+        np.isfinite(df["junction_tension"])
+    r = df.loc[ok, "tether_radius"].to_numpy()
+    return r, 2.0 * r ** 2 * df.loc[ok, "junction_tension"].to_numpy()
+
+
+def _fit(model, r, y):
+    if model == "power":
+        p, cov = curve_fit(_power, r, y, p0=(0.85, 0.5, 0.5),
+                           bounds=([0.0, -np.inf, 0.02], [2.0, np.inf, 3.0]))
+        names, f = ("y_inf", "a", "p"), _power
+    elif model == "log":
+        p, cov = curve_fit(_log, r, y, p0=(0.85, 0.1))
+        names, f = ("y_inf", "a"), _log
+    else:
+        p, cov = curve_fit(_power_to_one, r, y, p0=(-0.5, 0.2),
+                           bounds=([-np.inf, 1e-3], [np.inf, 3.0]))
+        names, f = ("a", "p"), _power_to_one
+    resid = y - f(r, *p)
+    err = np.sqrt(np.diag(cov))
+    return dict({n: float(v) for n, v in zip(names, p)},
+                **{f"{n}_err": float(e) for n, e in zip(names, err)},
+                rms=float(np.sqrt(np.mean(resid ** 2))), max_abs=float(np.max(np.abs(resid))))
+
+
+def fit_junction_asymptote(df, max_radius=0.02, n_boot=1000, seed=1):
+    """The three fits of the module docstring over the states with r < ``max_radius``."""
+    r, y = junction_balance(df)
+    sel = r < max_radius
+    r, y = r[sel], y[sel]
+    out = dict(n=int(len(r)), max_radius=max_radius, r_min=float(np.min(r)),
+               r_max=float(np.max(r)), y_at_r_min=float(y[np.argmin(r)]),
+               fits={m: _fit(m, r, y) for m in MODELS})
+    rng = np.random.default_rng(seed)
+    boot = []
+    for _ in range(n_boot):
+        i = rng.integers(0, len(r), len(r))
+        try:
+            boot.append(_fit("power", r[i], y[i])["y_inf"])
+        except RuntimeError:
+            continue
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    out["fits"]["power"].update(y_inf_ci_low=float(lo), y_inf_ci_high=float(hi),
+                                bootstrap=len(boot))
+    return out
+
+
+def state_lambdas(df, min_aspect=5.0, length=CHOSEN[0], daughter=CHOSEN[1]):
+    """A table of lambda_i = y / x of every tethered state with L/(2r) >= ``min_aspect``."""
+    sub = df[df["has_tether"].astype(bool) & (df["aspect_ratio"] >= min_aspect)]
+    x, y = force_balance_terms(sub, length, daughter)
+    good = np.isfinite(x) & np.isfinite(y)
+    sub = sub[good]
+    return pd.DataFrame(dict(delta=sub["delta"].to_numpy(), bo=sub["bo"].to_numpy(),
+                             aspect_ratio=sub["aspect_ratio"].to_numpy(),
+                             tether_radius=sub["tether_radius"].to_numpy(),
+                             source=sub["source"].to_numpy() if "source" in sub else "",
+                             lambda_state=y[good] / x[good]))
+
+
+def joined(tables):
+    """The rows of several state tables, each (Delta, Bo) once (the first table's)."""
+    frames = [pd.read_csv(t).assign(source=Path(t).parent.parent.name) for t in tables]
+    df = pd.concat(frames, ignore_index=True)
+    return df.drop_duplicates(subset=["delta", "bo"], keep="first").reset_index(drop=True)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out")
+    ap.add_argument("tables", nargs="+")
+    ap.add_argument("--max-radius", type=float, default=0.02)
+    ap.add_argument("--min-aspect", type=float, default=5.0)
+    ap.add_argument("--boot", type=int, default=1000)
+    args = ap.parse_args(argv)
+    df = joined(args.tables)
+    res = fit_junction_asymptote(df, args.max_radius, args.boot)
+    lam = state_lambdas(df, args.min_aspect)
+    by = lam.sort_values("aspect_ratio")
+    res["lambda"] = dict(
+        definitions=dict(length=CHOSEN[0], daughter_radius=CHOSEN[1]),
+        n=int(len(lam)), min_aspect=args.min_aspect,
+        aspect_range=[float(by.aspect_ratio.min()), float(by.aspect_ratio.max())],
+        max=float(lam.lambda_state.max()),
+        at_max_aspect=float(by.lambda_state.iloc[-1]),
+        by_aspect={f"{lo:g}-{hi:g}": dict(
+            n=int(((lam.aspect_ratio >= lo) & (lam.aspect_ratio < hi)).sum()),
+            median=float(lam.lambda_state[(lam.aspect_ratio >= lo)
+                                          & (lam.aspect_ratio < hi)].median()))
+            for lo, hi in ((5, 40), (40, 200), (200, 1000), (1000, 1e9))})
+    res["tables"] = list(args.tables)
+    with atomic_output(args.out) as tmp:
+        Path(tmp).write_text(json.dumps(res, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

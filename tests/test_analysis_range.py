@@ -1,0 +1,93 @@
+"""The analysis of the experimental range: the junction-tension asymptote, lambda state by
+state, the onset table, the checks table (on synthetic data with known answers)."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from tether.analysis import asymptotics, onset, range_checks
+
+
+def _states(r, y, delta=0.93):
+    return pd.DataFrame(dict(delta=delta, bo=np.arange(len(r)) * 100.0 + 100.0,
+                             has_tether=True, tether_radius=r,
+                             junction_tension=y / (2 * r ** 2)))
+
+
+def test_junction_fit_recovers_a_power_law_limit():
+    r = np.geomspace(1e-3, 2e-2, 25)
+    y = 0.86 + 0.35 * r ** 0.6
+    fit = asymptotics.fit_junction_asymptote(_states(r, y), max_radius=0.02, n_boot=50)
+    pw = fit["fits"]["power"]
+    assert abs(pw["y_inf"] - 0.86) < 1e-6 and abs(pw["p"] - 0.6) < 1e-4
+    assert pw["y_inf_ci_low"] <= 0.86 + 1e-6 and pw["y_inf_ci_high"] >= 0.86 - 1e-6
+    # the limit 1 imposed fits these data far worse
+    assert fit["fits"]["power_to_one"]["rms"] > 100 * pw["rms"]
+    assert fit["n"] == 24 and fit["r_min"] == pytest.approx(1e-3)
+
+
+def test_junction_fit_recovers_the_limit_one_and_a_log_law():
+    r = np.geomspace(1e-3, 2e-2, 25)
+    fit = asymptotics.fit_junction_asymptote(_states(r, 1 - 0.5 * r ** 0.8), 0.03, n_boot=50)
+    assert abs(fit["fits"]["power"]["y_inf"] - 1) < 1e-6
+    assert fit["fits"]["power_to_one"]["rms"] < 1e-8
+    y = 0.8 + 0.4 / np.log(1 / r)
+    fit = asymptotics.fit_junction_asymptote(_states(r, y), 0.03, n_boot=50)
+    assert abs(fit["fits"]["log"]["y_inf"] - 0.8) < 1e-8 and fit["fits"]["log"]["rms"] < 1e-10
+
+
+def test_state_lambdas_is_the_force_balance_of_each_state():
+    df = pd.DataFrame(dict(delta=[0.93, 0.93, 0.5], bo=[500.0, 1000.0, 300.0],
+                           has_tether=[True, True, False], aspect_ratio=[100.0, 3.0, np.nan],
+                           tether_radius=[0.01, 0.005, np.nan],
+                           daughter_radius_pole=[0.2, 0.25, np.nan],
+                           tether_length_model_pole=[5.0, 6.0, np.nan]))
+    lam = asymptotics.state_lambdas(df, min_aspect=5)
+    assert len(lam) == 1
+    expect = 2 * np.pi * (1 / 0.01 - 1 / 0.2) / ((2 / 9) * 5.0 * 500.0)
+    assert lam.lambda_state.iloc[0] == pytest.approx(expect, rel=1e-14)
+
+
+def test_onset_table_reads_brackets_and_the_absence_of_a_tether(tmp_path):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    rows = pd.DataFrame(dict(delta=1.5, bo=[0.0, 80.0, 100.0, 105.0], stage="sweep",
+                             has_tether=[False, False, True, True],
+                             aspect_ratio=[np.nan, np.nan, 4.4, 5.03],
+                             tether_radius=[np.nan, np.nan, 0.12, 0.113],
+                             tether_length=np.nan, daughter_radius=np.nan,
+                             velocity=-1.0, shape_aspect_ratio=2.0))
+    with open(a, "w") as fh:
+        fh.write("# onset: 104.375 105\n")
+        rows.to_csv(fh, index=False)
+    with open(b, "w") as fh:
+        fh.write("# onset: none below 1500\n")
+        rows.assign(delta=0.2, has_tether=False, aspect_ratio=np.nan).to_csv(fh, index=False)
+    t = onset.onset_table([a, b])
+    assert list(t.delta) == [0.2, 1.5]
+    assert np.isnan(t.onset_bo.iloc[0]) and t.last_without_tether.iloc[0] == 105.0
+    assert t.onset_bo.iloc[1] == 105.0 and t.bracket_lo.iloc[1] == 104.375
+    assert t.last_without_tether.iloc[1] == 80.0 and t.tether_radius.iloc[1] == 0.113
+
+
+def test_range_checks_flag_each_failure():
+    df = pd.DataFrame(dict(delta=[0.93, 0.93, 0.5], bo=[1000.0, 5000.0, 5000.0],
+                           has_tether=True, tether_radius=[0.005, 8e-4, 2e-3],
+                           aspect_ratio=[600.0, 8000.0, 2000.0], n_panels=50,
+                           residual=[1e-9, 3e-8, 1e-10],
+                           mesh_check_difference=[1e-10, 1e-9, 2e-6],
+                           mesh_check_n_panels=40, area_rel_error=1e-14,
+                           volume_rel_error=[1e-14, 1e-14, 1e-9]))
+    s = range_checks.state_checks(df, 1e-8, 1e-6, 1e-10)
+    assert list(s.passed) == [True, False, False]
+    assert list(s.residual_ok) == [True, False, True]
+    assert list(s.mesh_ok) == [True, True, False]
+    assert list(s.area_volume_ok) == [True, True, False]
+    runtime = pd.DataFrame(dict(delta=[0.93, 0.93, 0.5], cpu_seconds=[300.0, 500.0, 100.0],
+                                job_seconds=1.0))
+    c = range_checks.chain_summary(df, runtime, 1e-3, 900)
+    c = c.set_index("delta")
+    assert c.loc[0.93, "chain_cpu_seconds"] == 800 and c.loc[0.93, "cpu_ok"]
+    assert c.loc[0.93, "thinnest_ok"] and not c.loc[0.5, "thinnest_ok"]
+    md = range_checks.markdown(s, c.reset_index(), dict(
+        residual=1e-8, mesh_difference=1e-6, area_volume=1e-10, thinnest_radius=1e-3,
+        chain_cpu=900))
+    assert "Delta 0.5: thinnest r 0.002" in md and "(0.93, 5000): residual 3.0e-08" in md
