@@ -9,7 +9,8 @@ from tether.steady import files as io
 from tether.steady import shape_equation as se
 from tether.analysis.measure import measure, profile_from_state
 from tether.steady.solve import solve_state
-from tether.steady.state import SteadySettings
+from tether.steady.files import settings_record
+from tether.steady.state import THIN_TETHER_SWITCHES, SteadySettings
 
 # the root attributes promised by tether.steady.files's docstring (an interface)
 ROOT_ATTRS = ("delta", "bo", "velocity", "tether_radius", "tether_length", "mother_radius",
@@ -153,3 +154,15 @@ def test_read_state_rejects_other_files(tmp_path):
     text.write_text("not an HDF5 file\n")
     with pytest.raises((OSError, ValueError)):
         io.read_state(text)
+
+
+def test_settings_record_names_the_thin_tether_switches_only_when_on():
+    # files of the default settings keep the record they had before the switches existed
+    record = settings_record(SteadySettings())
+    assert not set(THIN_TETHER_SWITCHES) & set(record)
+    assert SteadySettings(**record) == SteadySettings()
+    thin = SteadySettings(uniform_pressure=True, rounding_floors=True, newton_krylov=False)
+    record = settings_record(thin)
+    assert record["uniform_pressure"] and record["rounding_floors"]
+    assert "frozen_homotopy" not in record and record["newton_krylov"] is False
+    assert SteadySettings(**record) == thin

@@ -10,11 +10,13 @@ Layout of a ``tether steady`` file:
   ``force_balance_error``, ``outer_iterations``, ``remeshes``, ``format``; with the
   thin-tether settings also ``compartments``, ``pressure_correction``, ``homotopies``, and
   with ``tether steady --path-mesh-tol`` the other mesh's measurements
-  (``mesh_check_*``, :func:`tether.cli.steady.mesh_check`);
+  (``mesh_check_*``, :func:`tether.cli.steady.mesh_check`) and the final mesh's
+  tolerance ``final_mesh_tol`` (finer than ``--mesh-tol`` after ``--residual-target``);
 * datasets ``s``, ``r``, ``z``, ``tension``: the meridian from the front pole (bottom,
   s = 0) to the rear pole, at the panel ends and collocation nodes in order of s;
 * group ``solver``: the collocation state (``breaks``, ``X``, ``t_n``, ``t_tau``, attribute
-  ``n``) from which a state is reloaded exactly (seeds), the settings as attributes, and
+  ``n``) from which a state is reloaded exactly (seeds), the settings as attribute
+  ``settings`` (JSON; the thin-tether switches only when on), and
   the outer-iteration history as datasets (``history/<column>``);
 * group ``solver/previous`` (optional): the state before this one on the continuation path,
   on this mesh, for the secant predictor of a continuation seeded by this file;
@@ -35,7 +37,7 @@ import numpy as np
 from ..atomic import atomic_output
 from ..version import code_version
 from . import shape_equation as se
-from .state import SteadyState
+from .state import THIN_TETHER_SWITCHES, SteadyState
 
 FORMAT = "tether-steady-1"
 PROVENANCE_ATTRS = ("wall_seconds", "bie_seconds", "newton_seconds", "continuation_seconds",
@@ -98,7 +100,7 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
         g.create_dataset("X", data=state.X)
         g.create_dataset("t_n", data=state.t_n)
         g.create_dataset("t_tau", data=state.t_tau)
-        g.attrs["settings"] = json.dumps(asdict(settings))
+        g.attrs["settings"] = json.dumps(settings_record(settings))
         prev = info.get("previous")
         if prev is not None:
             # the state before this one on the continuation path, on this mesh: the
@@ -118,6 +120,12 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
             pg = f.create_group("path")
             for col in path_record[0]:
                 pg.create_dataset(col, data=np.array([row[col] for row in path_record]))
+
+
+def settings_record(settings):
+    """The settings as recorded in a file: every field, but the thin-tether switches
+    (:data:`~tether.steady.state.THIN_TETHER_SWITCHES`) only when on."""
+    return {k: v for k, v in asdict(settings).items() if v or k not in THIN_TETHER_SWITCHES}
 
 
 def read_state(path):

@@ -22,6 +22,12 @@ class ResolutionError(RuntimeError):
     """The shape needs more panels than allowed (a tether too thin for the settings)."""
 
 
+#: the switches of the thin-tether settings (tether steady --thin-tethers); a state file
+#: records them only when on, so that files of the default settings keep their content
+THIN_TETHER_SWITCHES = ("uniform_pressure", "reuse_factorisation", "frozen_homotopy",
+                        "rounding_floors")
+
+
 @dataclass
 class SteadySettings:
     n: int = 16                 # Gauss-Legendre nodes per panel
