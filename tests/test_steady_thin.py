@@ -137,13 +137,16 @@ def test_cli_path_mesh_records_both_meshes(tmp_path, tethered):
     io.write_state(seed, st, measure(profile_from_state(st)), settings)
     out = tmp_path / "s.h5"
     proc = subprocess.run(
-        [sys.executable, "-m", "tether", "steady", "--delta", "0.93", "--bo", "420",
+        [sys.executable, "-m", "tether.cli", "steady", "--delta", "0.93", "--bo", "420",
          "--seed", str(seed), "--out", str(out), "--thin-tethers", "--predictor", "aligned",
          "--path-mesh-tol", "1e-10", "--mesh-tol", "1e-12", "--max-panels", "400",
+         "--residual-target", "3e-10",
          "--threads", "1", "--quiet"], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     a = io.read_attrs(out)
     assert a["mesh_check_mesh_tol"] == 1e-10 and a["n_panels"] > a["mesh_check_n_panels"]
     assert a["mesh_check_difference"] < 1e-8 and a["compartments"] == 2
     assert abs(a["mesh_check_velocity"] / a["velocity"] - 1) <= a["mesh_check_difference"]
-    assert a["residual"] < 1e-8
+    # the final mesh is refined until the residual meets its target (at most 4 times)
+    assert a["final_mesh_tol"] <= 1e-12
+    assert a["residual"] <= 3e-10 or a["final_mesh_tol"] < 1.3e-14
