@@ -15,6 +15,7 @@ steady:
   order: 16
   mesh_tol: 1.0e-13      # the independent residual below 1e-8 on the thinnest tethers
   path_mesh_tol: 1.0e-11
+  residual_target: 1.0e-8  # the final mesh refined further where the residual is above it
   tol: 1.0e-8             # outer iteration; on thin tethers its changes settle at ~1e-9
   max_panels: 800
   bo_step: 100           # the first step of a job (at most max_bo_step_fraction Bo)

@@ -20,12 +20,13 @@ properties:
       bo_step: {type: number, exclusiveMinimum: 0, maximum: 5000}
       # optional: the thin-tether settings of config/range.yaml (tether steady
       # --thin-tethers, --predictor, --max-bo-step, --max-bo-step-fraction,
-      # --path-mesh-tol)
+      # --path-mesh-tol, --residual-target)
       thin_tethers: {type: boolean}
       predictor: {enum: [secant, aligned]}
       max_bo_step: {type: number, exclusiveMinimum: 0, maximum: 5000}
       max_bo_step_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
       path_mesh_tol: {type: number, minimum: 1.0e-16, maximum: 1.0e-3}
+      residual_target: {type: number, minimum: 1.0e-16, maximum: 1.0e-3}
     required: [order, mesh_tol, tol, max_panels, bo_step]
     additionalProperties: false
   chains:

@@ -14,6 +14,8 @@ STEADY_OPTS = (
     + (f" --max-bo-step-fraction {STEADY['max_bo_step_fraction']}"
        if "max_bo_step_fraction" in STEADY else "")
     + (f" --path-mesh-tol {STEADY['path_mesh_tol']}" if "path_mesh_tol" in STEADY else "")
+    + (f" --residual-target {STEADY['residual_target']}" if "residual_target" in STEADY
+       else "")
 )
 
 

@@ -83,6 +83,13 @@ CASES = (
                ("--max-bo-step", "(0, 5000]"))
     + _numbers(STEADY, "--max-bo-step-fraction", NON_FINITE + ["0", "-0.1", "1.5", "x"],
                ("--max-bo-step-fraction", "(0, 1]"))
+    + _numbers(STEADY, "--residual-target", NON_FINITE + ["0", "-1", "1", "x"],
+               ("--residual-target", "[1e-16, 0.001]"))
+    + [("steady --residual-target without --path-mesh-tol",
+        _opt(STEADY, "--residual-target", "1e-9"), ("--residual-target", "--path-mesh-tol")),
+       ("steady --residual-target, --path-mesh-tol equal to --mesh-tol",
+        _opt(STEADY, "--residual-target", "1e-9") + ["--path-mesh-tol", "1e-10"],
+        ("--residual-target", "--path-mesh-tol"))]
     + _numbers(STEADY, "--path-mesh-tol", NON_FINITE + ["0", "-1", "1e-300", "1", "x"],
                ("--path-mesh-tol", "[1e-16, 0.001]"))
     + _numbers(STEADY, "--predictor", ["tangent", ""], ("--predictor", "secant", "aligned"))

@@ -80,6 +80,11 @@ def add_parser(sub):
                                                           low_open=True),
                    default=None, help="largest continuation step in Bo relative to Bo, in "
                    "(0, 1] (default: no such bound)")
+    p.add_argument("--residual-target", type=real_in("--residual-target", TOL_MIN, TOL_MAX),
+                   default=None, help="with --path-mesh-tol: refine the final mesh (its "
+                   "tolerance divided by 3, at most four times) until the independent "
+                   f"residual is at most this, in [{TOL_MIN:g}, {TOL_MAX:g}] (default: no "
+                   "such refinement)")
     p.add_argument("--path-mesh-tol", type=real_in("--path-mesh-tol", TOL_MIN, TOL_MAX),
                    default=None, help="panel refinement tolerance of the continuation "
                    f"steps, in [{TOL_MIN:g}, {TOL_MAX:g}] (default: --mesh-tol); the "
@@ -148,6 +153,10 @@ def mesh_check(state, m, other, other_mesh_tol):
 
 def run(args):
     check_output_path("--out", args.out)
+    if args.residual_target is not None and (args.path_mesh_tol is None
+                                             or args.path_mesh_tol == args.mesh_tol):
+        raise InputError("--residual-target refines the final mesh of --path-mesh-tol: "
+                         "give --path-mesh-tol different from --mesh-tol")
     seed = read_seed(args.seed, args.order) if args.seed else None
     from ..steady.files import write_state
     from ..analysis.measure import measure, profile_from_state
@@ -178,7 +187,8 @@ def run(args):
                                    max_bond_step=args.max_bo_step, final_settings=final,
                                    easy_outer=THIN_EASY_OUTER if args.thin_tethers else 14,
                                    hard_outer=THIN_HARD_OUTER if args.thin_tethers else None,
-                                   max_fraction=args.max_bo_step_fraction)
+                                   max_fraction=args.max_bo_step_fraction,
+                                   residual_target=args.residual_target)
     except (ConvergenceError, ResolutionError) as exc:
         print(f"tether steady: no stationary state written: {exc}", file=sys.stderr)
         return 3
@@ -187,7 +197,8 @@ def run(args):
     extra = dict(continuation_seconds=total, continuation_steps=len(path),
                  seed=str(args.seed or ""))
     if final is not None:
-        extra.update(mesh_check(state, m, state.info["path_state"], args.path_mesh_tol))
+        extra.update(mesh_check(state, m, state.info["path_state"], args.path_mesh_tol),
+                     final_mesh_tol=state.info["final_mesh_tol"])
     write_state(args.out, state, m, final or settings, path_record=path, extra=extra)
     progress(f"wrote {args.out}: U = {state.velocity:.10g}, tether radius "
              f"{m['tether_radius']:.6g}, length {m['tether_length']:.6g}, residual "

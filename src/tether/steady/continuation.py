@@ -203,7 +203,8 @@ def _predictor(name):
 
 def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_step=0.05,
                  min_bond_step=0.5, max_bond_step=40.0, progress=None, predictor="secant",
-                 final_settings=None, easy_outer=14, hard_outer=None, max_fraction=None):
+                 final_settings=None, easy_outer=14, hard_outer=None, max_fraction=None,
+                 residual_target=None):
     """The stationary state at (delta, bond) reached by continuation.
 
     From ``seed`` (a SteadyState) if given: first in Delta at the seed's Bo, then in Bo.
@@ -244,6 +245,16 @@ def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_st
     if final_settings is not None:
         coarse = state
         state = solve_state(delta, bond, seed=coarse, settings=final_settings)
+        fine = final_settings
+        for _ in range(4 if residual_target is not None else 0):
+            if state.info["residual"] <= residual_target:
+                break
+            fine = replace(fine, mesh_tol=fine.mesh_tol / 3.0)
+            if progress:
+                progress(f"Delta {delta:g} Bo {bond:g}: residual {state.info['residual']:.1e}"
+                         f" above {residual_target:g}; mesh_tol {fine.mesh_tol:.2g}")
+            state = solve_state(delta, bond, seed=state, settings=fine)
+        state.info["final_mesh_tol"] = fine.mesh_tol
         path.append(dict(delta=delta, bo=bond, seconds=state.info["wall_seconds"],
                          outer_iterations=state.info["outer_iterations"],
                          panels=state.mesh.n_panels, velocity=state.velocity))
