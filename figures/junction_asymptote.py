@@ -28,14 +28,20 @@ def main(pdf, png, fit_json, table, sweep):
     t, y = balance(sw)
     ax.semilogx(t.tether_radius, y, ".", color="0.6", ms=4, label="default sweep")
     pw = f["power"]
+    r = np.geomspace(fit["r_min"] / 2, fit["max_radius"], 200)     # the fitted range
     for i, (delta, g) in enumerate(rng.groupby("delta")):
         t, y = balance(g)
-        ax.semilogx(t.tether_radius, y, "o", color=f"C{i}", ms=3,
-                    label=f"range, $\\Delta$ = {delta:g}")
-        bx.loglog(t.tether_radius, np.abs(y - pw["y_inf"]), "o", color=f"C{i}", ms=3)
-    r = np.geomspace(fit["r_min"] / 2, 0.1, 200)
+        own = fit["by_delta"].get(f"{delta:g}")
+        label = f"range, $\\Delta$ = {delta:g}"
+        if own:
+            label += f": {own['y_inf']:.4f} + {own['a']:.2f} $r^{{{own['p']:.2f}}}$"
+            ax.semilogx(r, own["y_inf"] + own["a"] * r ** own["p"], "-", color=f"C{i}",
+                        lw=0.6)
+            bx.loglog(t.tether_radius, np.abs(y - own["y_inf"]), "o", color=f"C{i}", ms=3)
+            bx.loglog(r, np.abs(own["a"]) * r ** own["p"], "-", color=f"C{i}", lw=0.6)
+        ax.semilogx(t.tether_radius, y, "o", color=f"C{i}", ms=3, label=label)
     ax.semilogx(r, pw["y_inf"] + pw["a"] * r ** pw["p"], "k-", lw=0.9,
-                label=f"${pw['y_inf']:.3f} + {pw['a']:.2f}\\,r^{{{pw['p']:.2f}}}$")
+                label=f"all: ${pw['y_inf']:.3f} + {pw['a']:.2f}\\,r^{{{pw['p']:.2f}}}$")
     lg = f["log"]
     ax.semilogx(r, lg["y_inf"] + lg["a"] / np.log(1 / r), "k--", lw=0.8,
                 label=f"${lg['y_inf']:.3f} + {lg['a']:.3f}/\\ln(1/r)$")
@@ -47,11 +53,10 @@ def main(pdf, png, fit_json, table, sweep):
     ax.set_xlabel("tether radius r")
     ax.set_ylabel("$2 r^2 \\gamma_j$")
     ax.legend(fontsize=6)
-    bx.loglog(r, np.abs(pw["a"]) * r ** pw["p"], "k-", lw=0.9)
     bx.set_xlabel("tether radius r")
-    bx.set_ylabel(f"$|2 r^2 \\gamma_j - {pw['y_inf']:.3f}|$")
+    bx.set_ylabel("$|2 r^2 \\gamma_j - y_\\infty(\\Delta)|$")
     ax.set_title("Tension at the mother junction", fontsize=9)
-    bx.set_title(f"distance to the fitted limit (rate p = {pw['p']:.2f})", fontsize=9)
+    bx.set_title("distance to each chain's fitted limit (slope: the rate p)", fontsize=9)
     save(fig, pdf, png)
 
 

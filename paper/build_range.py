@@ -32,13 +32,17 @@ def reach_section(checks_md, chains):
 def eq5_section(fit):
     f = fit["fits"]
     pw, lg, one = f["power"], f["log"], f["power_to_one"]
-    tends = "does not tend to 1" if pw["y_inf_ci_high"] < 1 else "is consistent with 1"
+    tends = ("does not tend to 1" if pw["y_inf_ci_high"] < 1 or pw["y_inf_ci_low"] > 1
+             else "is consistent with a limit of 1")
+    per = [f"| {d} | {v['n']} | {v['r_min']:.3g} | {v['y_inf']:.4f} +- {v['y_inf_err']:.4f} | "
+           f"{v['p']:.3f} +- {v['p_err']:.3f} | {v['a']:.3f} | {v['rms']:.1e} |"
+           for d, v in fit["by_delta"].items()]
     return ["## 2. Eq. (5): the tension at the mother junction", "",
             "![junction](../figures/junction_asymptote.png)", "",
             f"Over the {fit['n']} tethered states with r < {fit['max_radius']:g} (r from "
             f"{fit['r_min']:.3g} to {fit['r_max']:.3g}; the range run and the default "
             f"sweep), 2 r^2 gamma_j is {fit['y_at_r_min']:.4f} at the thinnest tether.  "
-            "Least-squares fits:", "",
+            "Least-squares fits over all of them:", "",
             "| model | limit r -> 0 | rate | rms residual |", "|---|---|---|---|",
             f"| y_inf + a r^p | {pw['y_inf']:.4f} [{pw['y_inf_ci_low']:.4f}, "
             f"{pw['y_inf_ci_high']:.4f}] (bootstrap 95 %) | p = {pw['p']:.3f} +- "
@@ -47,12 +51,15 @@ def eq5_section(fit):
             f"a = {lg['a']:.3f} | {lg['rms']:.1e} |",
             f"| 1 + a r^p (limit imposed) | 1 | p = {one['p']:.3f}, a = {one['a']:.3f} | "
             f"{one['rms']:.1e} |", "",
-            f"With the limit free, 2 r^2 gamma_j {tends} over this range: the power law "
-            f"fits with a residual {one['rms'] / pw['rms']:.0f} times smaller than the one "
-            "forced to 1.  The cylinder's balance gamma = 1/(2 r^2) is the paper's leading "
-            "order; at the junction the neck's meridional curvature and the friction "
-            "carried along the tube keep the tension below it, by a fraction that the "
-            "fits above extrapolate.", ""]
+            "and along each chain of the range run (the power law; +- one standard error):",
+            "", "| Delta | states | r_min | limit y_inf | rate p | a | rms residual |",
+            "|---|---|---|---|---|---|---|", *per, "",
+            f"With the limit free, 2 r^2 gamma_j {tends} over this range; the fit with the "
+            f"limit forced to 1 leaves a residual {one['rms'] / pw['rms']:.0f} times larger, "
+            f"and the logarithmic law one {lg['rms'] / pw['rms']:.0f} times larger than the "
+            "power law.  The cylinder's gamma = 1/(2 r^2) is the paper's leading order; "
+            "measured at the narrowest point of the computed tethers the tension stays below "
+            "it by the fraction 1 - y_inf as r -> 0.", ""]
 
 
 def eq9_section(fit, sweep_fit):

@@ -91,3 +91,15 @@ def test_range_checks_flag_each_failure():
         residual=1e-8, mesh_difference=1e-6, area_volume=1e-10, thinnest_radius=1e-3,
         chain_cpu=900))
     assert "Delta 0.5: thinnest r 0.002" in md and "(0.93, 5000): residual 3.0e-08" in md
+
+
+def test_junction_fit_by_delta_separates_the_limits():
+    r = np.geomspace(1e-3, 1.5e-2, 8)
+    df = pd.concat([_states(r, 0.86 + 2.0 * r, delta=0.93),
+                    _states(r, 0.88 + 1.5 * r, delta=1.3),
+                    _states(r[:3], 0.9 + 0 * r[:3], delta=0.5)])
+    fit = asymptotics.fit_junction_asymptote(df, 0.02, n_boot=20)
+    assert set(fit["by_delta"]) == {"0.93", "1.3"}          # 0.5 has too few states
+    assert abs(fit["by_delta"]["0.93"]["y_inf"] - 0.86) < 1e-6
+    assert abs(fit["by_delta"]["1.3"]["y_inf"] - 0.88) < 1e-6
+    assert fit["by_delta"]["1.3"]["n"] == 8

@@ -9,7 +9,9 @@ r"""The paper's thin-tether scalings over the experimental range.
       log:       y = y_inf + a / ln(1/r)    (y_inf, a free),
       power, 1:  y = 1 + a r^p              (the limit imposed),
 
-  and gives y_inf of the power model with a bootstrap interval (states resampled).
+  and gives y_inf of the power model with a bootstrap interval (states resampled); the
+  power model again for each excess area with at least ``min_group`` such states (the
+  limit may depend on Delta).
 * Eq. (9), the force balance 2 pi (1/r - 1/R2) = (2/9) lambda L Bo: the friction
   prefactor of each state, lambda_i = y / x (:func:`tether.analysis.fit.force_balance`,
   the chosen definitions: the sphere-cylinder-sphere model length and the rear-pole R2),
@@ -74,14 +76,21 @@ def _fit(model, r, y):
                 rms=float(np.sqrt(np.mean(resid ** 2))), max_abs=float(np.max(np.abs(resid))))
 
 
-def fit_junction_asymptote(df, max_radius=0.02, n_boot=1000, seed=1):
-    """The three fits of the module docstring over the states with r < ``max_radius``."""
+def fit_junction_asymptote(df, max_radius=0.02, n_boot=1000, seed=1, min_group=6):
+    """The fits of the module docstring over the states with r < ``max_radius``."""
     r, y = junction_balance(df)
     sel = r < max_radius
     r, y = r[sel], y[sel]
+    by_delta = {}
+    for delta, g in df.groupby("delta"):
+        rg, yg = junction_balance(g)
+        keep = rg < max_radius
+        if keep.sum() >= min_group:
+            by_delta[f"{delta:g}"] = dict(_fit("power", rg[keep], yg[keep]), n=int(keep.sum()),
+                                          r_min=float(rg[keep].min()))
     out = dict(n=int(len(r)), max_radius=max_radius, r_min=float(np.min(r)),
                r_max=float(np.max(r)), y_at_r_min=float(y[np.argmin(r)]),
-               fits={m: _fit(m, r, y) for m in MODELS})
+               fits={m: _fit(m, r, y) for m in MODELS}, by_delta=by_delta)
     rng = np.random.default_rng(seed)
     boot = []
     for _ in range(n_boot):
