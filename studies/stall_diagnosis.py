@@ -343,6 +343,9 @@ def markdown(result):
                      f"{row['spread']:.3f} | {row['frozen_sigma_min']:.3e} |")
     if result.get("mu_crossing_bo"):
         lines += ["", f"mu = 1 at Bo = {result['mu_crossing_bo']:.1f} (linear interpolation)."]
+    lines += ["", "Across these states U/Bo, r and L differ from a quartic in Bo by at most "
+              + ", ".join(f"{v:.1e}" for v in result["smoothness"].values())
+              + " of their ranges (" + ", ".join(result["smoothness"]) + ")."]
     p = result["predictors"]
     lines += ["", f"## The first Newton of a step (Bo {p['step'][0]:g}, {p['step'][1]:g} -> "
               f"{p['step'][2]:g})", "",
@@ -393,12 +396,22 @@ def main(argv=None):
     for bo, st in sorted(chain.items()):
         m = measure(profile_from_state(st))
         e = outer_eigenvalue(st)
-        e.update(bo=bo, tether_radius=m["tether_radius"],
+        e.update(bo=bo, tether_radius=m["tether_radius"], tether_length=m["tether_length"],
+                 velocity=st.velocity,
                  frozen_sigma_min=frozen_smallest_singular_value(st)["sigma_min"])
         if bo == 900.0:
             e["mu_plain_traction"] = outer_eigenvalue(st, uniform_pressure=False)["mu"]
         log(f"Bo {bo:g}: mu = {e['mu']:.4f} (spread {e['spread']:.3f})")
         result["crossing"].append(e)
+    # is the branch smooth across the crossing?  a quartic in Bo through U/Bo, r and L
+    rows = result["crossing"]
+    bo = np.array([row["bo"] for row in rows])
+    result["smoothness"] = {}
+    for name, y in (("U/Bo", np.array([row["velocity"] for row in rows]) / bo),
+                    ("r", np.array([row["tether_radius"] for row in rows])),
+                    ("L", np.array([row["tether_length"] for row in rows]))):
+        fit = np.polyval(np.polyfit(bo, y, 4), bo)
+        result["smoothness"][name] = float(np.max(np.abs(y - fit)) / np.ptp(y))
     mus = [(row["bo"], row["mu"]) for row in result["crossing"]]
     for (b0, m0), (b1, m1) in zip(mus[:-1], mus[1:]):
         if m0 < 1.0 <= m1:
