@@ -8,8 +8,9 @@
 #
 # Every configuration writes into its own run directory data/<run>/ (run name from the
 # config), so two configurations never share a file.  Stages, one rule file each:
-# states (simulate and extract) -> fit -> figures -> paper, plus dynamics, benchmarks and
-# studies.  Helpers and paths: rules/common.smk.
+# states (simulate and extract) -> fit -> figures -> paper -> digests, plus dynamics, the
+# inference of a tether's radius from measured quantities (infer), benchmarks and studies.
+# Helpers and paths: rules/common.smk.
 
 from snakemake.utils import min_version
 
@@ -32,6 +33,8 @@ include: "rules/fit.smk"
 include: "rules/dynamics.smk"
 include: "rules/figures.smk"
 include: "rules/paper.smk"
+include: "rules/infer.smk"
+include: "rules/digests.smk"
 include: "rules/studies.smk"
 include: "rules/studies_stability.smk"
 include: "rules/benchmarks.smk"
@@ -50,7 +53,10 @@ localrules:
     fig3_profiles,
     fig4_tension,
     fig_lambda_sensitivity,
+    infer_loo,
+    fig_inference_loo,
     paper,
+    science_digests,
 
 
 # The states and the Fig. 1 run are inputs of `all` so that a fresh clone computes them
@@ -65,3 +71,12 @@ rule all:
         f"{OUT}/tables/stationary.csv",
         f"{OUT}/runtime/runtime.csv",
         [f"{OUT}/paper/reproduction.md"] if FIG1["enabled"] else [],
+        f"{OUT}/digests.json",
+
+
+# A job that failed leaves the previous version of its committed outputs in place
+# (committed() in rules/common.smk); mark those of every unfinished job out of date, so
+# that the next run computes them again, and say which states are missing and why.
+onerror:
+    mark_unfinished_outputs_stale(workflow)
+    report_missing_states(workflow)

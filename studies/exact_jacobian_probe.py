@@ -1,7 +1,7 @@
 """Would an exact Jacobian let the Fig. 1 run take long steps on its slow drift?
 
-Usage: python studies/exact_jacobian_probe.py --evolve data/evolve/fig1_continued.h5
-           --out data/benchmarks/exact_jacobian_probe.json
+Usage: python studies/exact_jacobian_probe.py --evolve data/full/evolve/fig1_continued.h5
+           --out data/full/benchmarks/exact_jacobian_probe.json
 
 The state is the final one of --evolve (Delta = 0.97, Bo = 490, t = 2).  X = [r; z] are
 the grid values, V(X) the grid velocity with the tension solved (tether.evolve.frame.Frame).
@@ -22,8 +22,8 @@ Measured and written to OUT.json (a line per item on stderr):
 
 1. Translation invariance: V does not change when the shape is shifted along z, so
    max |M e_z| should vanish for each Jacobian M (e_z: the uniform shift of every node).
-2. The eigenvalues with the largest real part of W, J_ex and the banded ones, and where the eigenvector
-   peaks (r, z of the node, share of the normal component).  A positive eigenvalue lam
+2. The eigenvalues with the largest real part of W, J_ex and the banded ones, and where the
+   eigenvector peaks (r, z of the node, share of the normal component).  A positive eigenvalue lam
    makes the stage matrix I - g h M singular at h = 1 / (g lam).
 3. ROS2 trial steps (tether.evolve.scheme, the dense M in place of the saddle-point stage
    solve, velocities taken in the frame moving with the initial U) for M = W and
@@ -33,28 +33,23 @@ Measured and written to OUT.json (a line per item on stderr):
 
 One core, about 5 minutes at N = 352.
 """
-import os
+import argparse
+import json
+import sys
+import time
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
+import scipy.linalg
+import scipy.sparse.linalg as spla
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-import scipy.linalg  # noqa: E402
-import scipy.sparse.linalg as spla  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.evolve.files import read_record  # noqa: E402
-from tether.evolve.frame import Frame  # noqa: E402
-from tether.evolve.mechanics import grid_velocity, kernel_derivative  # noqa: E402
-from tether.evolve.scheme import ROS2  # noqa: E402
-from tether.evolve.settings import EvolveError  # noqa: E402
-from tether.evolve.spectral import basis  # noqa: E402
+from tether import code_version, threads
+from tether.atomic import atomic_output
+from tether.evolve.files import read_record
+from tether.evolve.frame import Frame
+from tether.evolve.mechanics import grid_velocity, kernel_derivative
+from tether.evolve.scheme import ROS2
+from tether.evolve.settings import EvolveError
+from tether.evolve.spectral import basis
 
 ROS_STEPS = (1.5e-3, 6e-3, 2e-2, 5e-2, 1e-1, 3e-1)
 NEWTON_STEPS = (3e-3, 3e-2)
@@ -190,7 +185,10 @@ class Probe:
         N, fr, X0 = self.N, self.frame, self.X0
         self.evaluations = 0
         t0 = time.perf_counter()
-        precondition = (lambda v: fr.stage_solve(h, v))
+
+        def precondition(v):
+            return fr.stage_solve(h, v)
+
         X = X0 + h * self.velocity(X0)
         history = []
         for _ in range(newton):
@@ -224,6 +222,7 @@ def main(argv=None):
     p.add_argument("--evolve", required=True)
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
+    threads.limit(1)
     t_start = time.perf_counter()
     rec = read_record(a.evolve)
     probe = Probe(rec)

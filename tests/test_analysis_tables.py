@@ -1,22 +1,29 @@
-"""tether.tables and tether.runtime: one row per state file, provenance kept apart."""
+"""tether.analysis.tables and tether.analysis.runtime: one row per state file, provenance kept
+apart."""
 import h5py
 import numpy as np
 import pandas as pd
 
 from tether.analysis import runtime, tables
-from tether.steady.files import PROVENANCE_ATTRS
+from tether.steady.files import (ALWAYS_ATTRS, FORMAT, PROFILE_DATASETS, PROVENANCE_ATTRS,
+                                 SOLVER_DATASETS)
 
 
 def fake_state(path, delta, bo, **extra):
+    """A file with everything tether steady always writes (the readers check it), made-up
+    values."""
     path.parent.mkdir(parents=True, exist_ok=True)
     with h5py.File(path, "w") as f:
-        attrs = dict(delta=delta, bo=bo, velocity=-bo / 4.5, tether_radius=0.03, n_nodes=300,
+        attrs = dict(dict.fromkeys(ALWAYS_ATTRS, 0.0), format=FORMAT, delta=delta, bo=bo,
+                     velocity=-bo / 4.5, tether_radius=0.03, n_nodes=300,
                      outer_iterations=12, wall_seconds=1.5, bie_seconds=0.4,
                      newton_seconds=0.9, continuation_seconds=7.0, version="0.1.0+gabc",
                      has_tether=True, **extra)
         for k, v in attrs.items():
             f.attrs[k] = v
-        f.create_dataset("r", data=np.linspace(0, 1, 5))    # not a scalar: not a column
+        for name in PROFILE_DATASETS + SOLVER_DATASETS:     # not scalars: not columns
+            f.create_dataset(name, data=np.linspace(0, 1, 5))
+        f["solver"].attrs["n"] = 16
 
 
 def test_rows_sorted_and_provenance_left_out(tmp_path):
@@ -46,7 +53,8 @@ def test_runtime_table_joins_benchmark_records(tmp_path):
     fake_state(p, 0.93, 304)
     bench = tmp_path / "runtime"
     bench.mkdir()
-    (bench / "d0.93_bo304.tsv").write_text("s\th:m:s\tmax_rss\tcpu_time\n2.5\t0:00:02\t300.0\t2.1\n")
+    (bench / "d0.93_bo304.tsv").write_text("s\th:m:s\tmax_rss\tcpu_time\n"
+                                           "2.5\t0:00:02\t300.0\t2.1\n")
     out = tmp_path / "runtime.csv"
     assert runtime.main([str(out), str(bench), str(p)]) == 0
     row = pd.read_csv(out).iloc[0]

@@ -1,19 +1,20 @@
 """Cost table of the stationary jobs from Snakemake's ``benchmark:`` records.
 
 Usage: python -m tether.analysis.runtime OUT.csv BENCHMARK_DIR STATE.h5 [STATE.h5 ...]
-For each state file data/states/d<delta>/bo<bo>.h5 the record BENCHMARK_DIR/d<delta>_bo<bo>.tsv
-(wall seconds, max RSS, CPU time; they include Python start-up and the numba cache load)
-is joined with the solver's own timings stored in the HDF5 file (continuation_seconds,
-continuation_steps, n_nodes, outer_iterations, the boundary-integral and Newton seconds of
-the last step) and the code version that computed the state.
+For each state file data/<run>/states/d<delta>/bo<bo>.h5 the record
+BENCHMARK_DIR/d<delta>_bo<bo>.tsv (wall seconds, max RSS, CPU time; they include Python
+start-up and the numba cache load) is joined with the solver's own timings stored in the
+HDF5 file (continuation_seconds, continuation_steps, n_nodes, outer_iterations, the
+boundary-integral and Newton seconds of the last step) and the code version that computed
+the state.
 """
 import sys
 from pathlib import Path
 
 import pandas as pd
 
-from ..steady.files import read_attrs
-from .tables import write_csv
+from ..steady.files import StateFileError, read_state_attrs
+from .tables import damaged_state_message, write_csv
 
 
 def main(argv=None):
@@ -22,7 +23,11 @@ def main(argv=None):
     rows = []
     for p in states:
         p = Path(p)
-        a = read_attrs(p)
+        try:
+            a = read_state_attrs(p)
+        except StateFileError as exc:
+            print(damaged_state_message(exc), file=sys.stderr)
+            return 2
         rec = dict(delta=a["delta"], bo=a["bo"], n_nodes=a["n_nodes"],
                    continuation_steps=a.get("continuation_steps"),
                    solver_seconds=a.get("continuation_seconds"),

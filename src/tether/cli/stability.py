@@ -17,9 +17,9 @@ Layout of ``/stability/N<N>``: datasets ``eigenvalues`` (K, 2: real, imaginary p
 real part first), ``eigenvectors_re``/``eigenvectors_im`` (N, K: normal displacement at the
 grid nodes), ``grid_r``, ``grid_z``; with ``--full`` also ``full_eigenvalues`` (K, 2),
 ``full_normal_share`` (K), ``frozen_eigenvalues`` (K, 2), ``frozen_normal_problem`` (K, 2).
-Attributes: ``N``, ``gauge``, ``velocity`` (U on this grid), ``comoving`` (max |u - U e_z| / |U|: how
-far the state is from a fixed point of this grid's equations), ``leading`` (largest real
-part), ``stable`` (leading < 0), ``relaxation_time`` (-1/leading if stable, else NaN),
+Attributes: ``N``, ``gauge``, ``velocity`` (U on this grid), ``comoving`` (max |u - U e_z| /
+|U|: how far the state is from a fixed point of this grid's equations), ``leading`` (largest
+real part), ``stable`` (leading < 0), ``relaxation_time`` (-1/leading if stable, else NaN),
 ``translation_eigenvalue`` (re, im), ``translation_overlap``, ``constraints_removed``,
 ``seconds``, ``version``; with ``--full`` ``tangential_defect``.
 
@@ -37,8 +37,8 @@ GRID_MIN, GRID_MAX = 32, 4096
 #: --count in [1, 1000]: eigenvalues kept per spectrum
 COUNT_MAX = 1000
 
-# The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
-# thread variables from --threads before numpy is first loaded (tether.cli.steady).
+# The solver modules are imported inside run(), not at the top, so that ``tether --help``
+# and the input checks stay fast.
 
 
 def add_parser(sub):

@@ -29,9 +29,8 @@ TOL_MIN, TOL_MAX = 1e-16, 1e-3
 #: made on
 MAX_PANELS_MIN, MAX_PANELS_MAX = 12, 1000
 
-# The solver modules are imported inside run(), not at the top: ``tether`` sets the BLAS
-# thread variables from --threads (common.limit_blas_threads) before numpy is first loaded,
-# and ``tether --help`` stays fast.
+# The solver modules are imported inside run(), not at the top, so that ``tether --help``
+# and the input checks stay fast.
 
 
 def add_parser(sub):
@@ -107,7 +106,7 @@ def read_seed(path, order):
         seed = read_state(path)
     except (OSError, KeyError, ValueError) as exc:
         # (read_state's ValueError names the file; OSError and KeyError do not)
-        raise InputError(f"{what}; {exc}" if type(exc) is ValueError
+        raise InputError(f"{what}; {exc}" if isinstance(exc, ValueError)
                          else f"{what}; {path}: {exc!r}")
     why = scene.delta_problem(seed.delta) or scene.bo_problem(seed.bond)
     if why:
