@@ -6,9 +6,10 @@
 #
 # One chain per excess area, each listed Bo one `tether steady` job seeded by the previous
 # state of its chain (the first from Bo = 0).  The thin-tether settings (tether steady
-# --thin-tethers; BENCHMARKS.md section 5 says why each is needed): continuation steps on
-# meshes of path_mesh_tol, each listed state solved again on the finer mesh_tol, both
-# meshes' U, r, L, R2, gamma_j recorded (the mesh check of every state).
+# --thin-tethers; docs/theory.md section 4, "Thin tethers", says why each is needed):
+# continuation steps on meshes of path_mesh_tol, each listed state solved again on the
+# finer mesh_tol (refined further until its residual meets residual_target), both meshes'
+# U, r, L, R2, gamma_j recorded (the mesh check of every state).
 run: range
 
 steady:

@@ -8,7 +8,6 @@ Usage: python figures/onset_map.py OUT.pdf OUT.png ONSET_TABLE.csv SWEEP_TABLE.c
 """
 import sys
 
-import numpy as np
 import pandas as pd
 
 from _common import plt, save

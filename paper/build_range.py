@@ -14,12 +14,13 @@ import sys
 
 import pandas as pd
 
+from tether.analysis.markdown import finite, markdown_table
 from tether.atomic import atomic_output
 
 
 def reach_section(checks_md, chains):
     far = chains.sort_values("thinnest_radius").iloc[0]
-    lines = ["## 1. The families up to Bo = 5000", "",
+    lines = ["## 1. The chains toward Bo = 5000", "",
              "![reach](../figures/range_reach.png)", "",
              f"Each excess area is one continuation chain from Bo = 0 (config/range.yaml). "
              f"The thinnest tether is r = {far['thinnest_radius']:.3g} at Delta = "
@@ -34,26 +35,30 @@ def eq5_section(fit):
     pw, lg, one = f["power"], f["log"], f["power_to_one"]
     tends = ("does not tend to 1" if pw["y_inf_ci_high"] < 1 or pw["y_inf_ci_low"] > 1
              else "is consistent with a limit of 1")
-    per = [f"| {d} | {v['n']} | {v['r_min']:.3g} | {v['y_inf']:.4f} +- {v['y_inf_err']:.4f} | "
-           f"{v['p']:.3f} +- {v['p_err']:.3f} | {v['a']:.3f} | {v['rms']:.1e} |"
-           for d, v in fit["by_delta"].items()]
+    fits = markdown_table(
+        ["model", "limit r -> 0", "rate", "rms residual"],
+        [["y_inf + a r^p", f"{pw['y_inf']:.4f} [{pw['y_inf_ci_low']:.4f}, "
+          f"{pw['y_inf_ci_high']:.4f}] (bootstrap 95 %)",
+          f"p = {pw['p']:.3f} +- {pw['p_err']:.3f}, a = {pw['a']:.3f}", pw["rms"]],
+         ["y_inf + a / ln(1/r)", f"{lg['y_inf']:.4f} +- {lg['y_inf_err']:.4f}",
+          f"a = {lg['a']:.3f}", lg["rms"]],
+         ["1 + a r^p (limit imposed)", "1", f"p = {one['p']:.3f}, a = {one['a']:.3f}",
+          one["rms"]]],
+        [None, None, None, ".1e"])
+    per = markdown_table(
+        ["Delta", "states", "r_min", "limit y_inf", "rate p", "a", "rms residual"],
+        [[d, v["n"], v["r_min"], f"{v['y_inf']:.4f} +- {v['y_inf_err']:.4f}",
+          f"{v['p']:.3f} +- {v['p_err']:.3f}", v["a"], v["rms"]]
+         for d, v in fit["by_delta"].items()],
+        [None, None, ".3g", None, None, ".3f", ".1e"])
     return ["## 2. Eq. (5): the tension at the mother junction", "",
             "![junction](../figures/junction_asymptote.png)", "",
             f"Over the {fit['n']} tethered states with r < {fit['max_radius']:g} (r from "
             f"{fit['r_min']:.3g} to {fit['r_max']:.3g}; the range run and the default "
             f"sweep), 2 r^2 gamma_j is {fit['y_at_r_min']:.4f} at the thinnest tether.  "
-            "Least-squares fits over all of them:", "",
-            "| model | limit r -> 0 | rate | rms residual |", "|---|---|---|---|",
-            f"| y_inf + a r^p | {pw['y_inf']:.4f} [{pw['y_inf_ci_low']:.4f}, "
-            f"{pw['y_inf_ci_high']:.4f}] (bootstrap 95 %) | p = {pw['p']:.3f} +- "
-            f"{pw['p_err']:.3f}, a = {pw['a']:.3f} | {pw['rms']:.1e} |",
-            f"| y_inf + a / ln(1/r) | {lg['y_inf']:.4f} +- {lg['y_inf_err']:.4f} | "
-            f"a = {lg['a']:.3f} | {lg['rms']:.1e} |",
-            f"| 1 + a r^p (limit imposed) | 1 | p = {one['p']:.3f}, a = {one['a']:.3f} | "
-            f"{one['rms']:.1e} |", "",
+            "Least-squares fits over all of them:", "", *fits, "",
             "and along each chain of the range run (the power law; +- one standard error):",
-            "", "| Delta | states | r_min | limit y_inf | rate p | a | rms residual |",
-            "|---|---|---|---|---|---|---|", *per, "",
+            "", *per, "",
             f"With the limit free, 2 r^2 gamma_j {tends} over this range; the fit with the "
             f"limit forced to 1 leaves a residual {one['rms'] / pw['rms']:.0f} times larger, "
             f"and the logarithmic law one {lg['rms'] / pw['rms']:.0f} times larger than the "
@@ -64,8 +69,9 @@ def eq5_section(fit):
 
 def eq9_section(fit, sweep_fit):
     lam = fit["lambda"]
-    rows = [f"| {k} | {v['n']} | {v['median']:.3f} |" for k, v in lam["by_aspect"].items()
-            if v["n"]]
+    rows = markdown_table(["L/(2r)", "states", "median lambda_i"],
+                          [[k, v["n"], v["median"]] for k, v in lam["by_aspect"].items()
+                           if v["n"]], [None, None, ".3f"])
     return ["## 3. Eq. (9): the friction prefactor against the tether's slenderness", "",
             "![lambda](../figures/lambda_aspect.png)", "",
             f"lambda_i = 2 pi (1/r - 1/R2) / ((2/9) L Bo) of each of {lam['n']} states with "
@@ -75,22 +81,20 @@ def eq9_section(fit, sweep_fit):
             f"against the paper's {sweep_fit['paper_lambda']} and the default sweep's fit "
             f"through the origin {sweep_fit['lambda']:.3f} "
             f"[{sweep_fit['ci_low']:.3f}, {sweep_fit['ci_high']:.3f}].", "",
-            "| L/(2r) | states | median lambda_i |", "|---|---|---|", *rows, ""]
+            *rows, ""]
 
 
 def onset_section(onset):
-    rows = []
-    for _, o in onset.iterrows():
-        if pd.notna(o["onset_bo"]):
-            rows.append(f"| {o['delta']:g} | {o['bracket_lo']:.4g} - {o['bracket_hi']:.4g} | "
-                        f"{o['tether_radius']:.3g} | {o['last_without_tether']:g} |")
-        else:
-            rows.append(f"| {o['delta']:g} | none | - | {o['last_without_tether']:g} |")
+    rows = [[o["delta"], f"{o['bracket_lo']:.4g} - {o['bracket_hi']:.4g}"
+             if pd.notna(o["onset_bo"]) else "none",
+             o["tether_radius"] if pd.notna(o["onset_bo"]) else None,
+             o["last_without_tether"]] for _, o in onset.iterrows()]
+    rows = markdown_table(["Delta", "onset Bo", "r there", "last Bo without a tether"], rows,
+                          ["g", None, finite(".3g"), finite("g")])
     return ["## 4. Where a tether exists", "", "![onset](../figures/onset_map.png)", "",
             "The smallest Bo at which the stationary shape has a tether of L/(2r) >= 5, "
             "bracketed by continuation from Bo = 0, and the largest Bo computed at which the "
             "shape has no tether at all (a prolate or pear shape):", "",
-            "| Delta | onset Bo | r there | last Bo without a tether |", "|---|---|---|---|",
             *rows, ""]
 
 
@@ -98,18 +102,21 @@ def stall_section(stall):
     probes = {round(p["bo"]): p for p in stall["probes"]}
     crossing = stall["crossing"]
     lines = ["## 5. Why the default settings stalled near Bo = 900", "",
-             "(`studies/stall_diagnosis.py`; BENCHMARKS.md section 5.)", "",
-             "| Bo | r | sigma_min / sigma_max of the single layer | r^4 / L | traction "
-             "noise, plain / equal pressures | t change, panels split |",
-             "|---|---|---|---|---|---|"]
+             "(`studies/stall_diagnosis.py`, its tables in "
+             "`benchmarks/stall_diagnosis.md` of this run.)", ""]
+    rows = []
     for bo in sorted(probes):
         p = probes[bo]
         c, q = p["conditioning"], p["quadrature"]["split_uniform_pressure"]
-        lines.append(f"| {p['bo']:.0f} | {p['tether_radius']:.4g} | {c['sigma_min']:.1e} | "
-                     f"{c['r4_over_L']:.1e} | {c['noise_plain']:.0e} / "
-                     f"{c['noise_uniform_pressure']:.0e} | {max(q['t_n'], q['t_tau']):.0e} |")
-    lines += ["", "| Bo | leading eigenvalue of the outer map |", "|---|---|"]
-    lines += [f"| {c['bo']:.0f} | {c['mu']:.3f} |" for c in crossing]
+        rows.append([p["bo"], p["tether_radius"], c["sigma_min"], c["r4_over_L"],
+                     f"{c['noise_plain']:.0e} / {c['noise_uniform_pressure']:.0e}",
+                     max(q["t_n"], q["t_tau"])])
+    lines += markdown_table(
+        ["Bo", "r", "sigma_min / sigma_max of the single layer", "r^4 / L",
+         "traction noise, plain / equal pressures", "t change, panels split"], rows,
+        [".0f", ".4g", ".1e", ".1e", None, ".0e"])
+    lines += [""] + markdown_table(["Bo", "leading eigenvalue of the outer map"],
+                                   [[c["bo"], c["mu"]] for c in crossing], [".0f", ".3f"])
     if stall.get("mu_crossing_bo"):
         lines += ["", f"The outer fixed point's leading eigenvalue passes 1 at Bo = "
                   f"{stall['mu_crossing_bo']:.0f}."]

@@ -162,7 +162,7 @@ if RANGE:
 
     rule stall_diagnosis:
         """Why the default settings stall on thin tethers: quadrature, conditioning and
-        the fixed point, measured on states of one chain (about 15 min)."""
+        the fixed point, measured on states of one chain (about 3 CPU minutes)."""
         input:
             [state(STALL["delta"], b) for b in STALL["bo"]],
         output:

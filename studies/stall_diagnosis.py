@@ -31,38 +31,34 @@ the three candidate causes and for the two other failures seen on the way:
    state at Bo ~ 900, iteration by iteration (traction and state changes), and the
    independent residual against the mesh tolerance.
 
-Writes OUT.json (every number) and OUT.md (the tables that BENCHMARKS.md section 5 quotes).
-One core, about 15 minutes.
+Writes OUT.json (every number) and OUT.md (its tables).  One core, about 3 CPU minutes
+(152 s user + system on the range run's d0.93/bo500, bo750, bo1000, machine loaded).
 """
-import os
+import argparse
+import json
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-    os.environ[_var] = "1"
+import numpy as np
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from tether import code_version  # noqa: E402
-from tether.analysis.measure import measure, profile_from_state  # noqa: E402
-from tether.atomic import atomic_output  # noqa: E402
-from tether.bie.rigid import ResistanceOperator, rigid_traction  # noqa: E402
-from tether.steady import shape_equation as se  # noqa: E402
-from tether.steady.collocation import Layout, Mesh, collocation_jacobian  # noqa: E402
-from tether.steady.continuation import aligned_predict, predict, walk  # noqa: E402
-from tether.steady.files import read_state  # noqa: E402
-from tether.steady.mesh import remesh_state  # noqa: E402
+from tether import code_version, threads
+from tether.analysis.markdown import markdown_table
+from tether.analysis.measure import measure, profile_from_state
+from tether.atomic import atomic_output
+from tether.bie.rigid import ResistanceOperator, rigid_traction
+from tether.steady import shape_equation as se
+from tether.steady.collocation import Layout, Mesh, collocation_jacobian
+from tether.steady.continuation import aligned_predict, predict, walk
+from tether.steady.files import read_state
+from tether.steady.mesh import remesh_state
 from tether.steady.problem import ShapeProblem, frozen_homotopy, \
-    rigid_traction_at_nodes  # noqa: E402
-from tether.steady.solve import SolveLog, outer_iteration, solve_state  # noqa: E402
+    rigid_traction_at_nodes
+from tether.steady.solve import SolveLog, outer_iteration, solve_state
 from tether.steady.state import ConvergenceError, SteadySettings, state_meridian, \
-    state_scale  # noqa: E402
-from tether.surface.meridian import Meridian  # noqa: E402
+    state_scale
+from tether.surface.meridian import Meridian
 
 THIN = dict(uniform_pressure=True, reuse_factorisation=True, frozen_homotopy=True,
             rounding_floors=True, newton_krylov=False, max_panels=600)
@@ -319,28 +315,31 @@ def chain_through(st, prev, targets):
 def markdown(result):
     lines = ["# The stall of the stationary continuation on thin tethers, measured", "",
              f"Code version {result['version']}; states of Delta = {result['delta']:g}.", "",
-             "## Conditioning and quadrature at fixed shape", "",
-             "| Bo | r | L | sigma_min / sigma_max | r^4 / L | sigma_2 | noise of t (plain / "
-             "equal pressures) | share of the noise on mode 1 | dU/U, dR2/R2 per unit t "
-             "on mode 1 | on mode 2 | t change, panels split (plain / equal pressures) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "## Conditioning and quadrature at fixed shape", ""]
+    rows = []
     for row in result["probes"]:
         c, q = row["conditioning"], row["quadrature"]
-        lines.append(
-            f"| {row['bo']:.1f} | {row['tether_radius']:.4g} | {row['tether_length']:.3g} | "
-            f"{c['sigma_min']:.2e} | {c['r4_over_L']:.2e} | {c['sigma_2']:.2e} | "
-            f"{c['noise_plain']:.1e} / {c['noise_uniform_pressure']:.1e} | "
-            f"{c['noise_share_mode1_plain']:.3f} | {c['response_mode1']['U']:.2e}, "
-            f"{c['response_mode1']['R2']:.2e} | {c['response_mode2']['U']:.2e}, "
-            f"{c['response_mode2']['R2']:.2e} | "
-            f"{max(q['split']['t_n'], q['split']['t_tau']):.1e} / "
-            f"{max(q['split_uniform_pressure']['t_n'], q['split_uniform_pressure']['t_tau']):.1e} |")
-    lines += ["", "## The fixed point", "",
-              "| Bo | r | leading eigenvalue mu of the outer map | spread | smallest singular "
-              "value of the frozen-traction Jacobian (scaled) |", "|---|---|---|---|---|"]
-    for row in result["crossing"]:
-        lines.append(f"| {row['bo']:.1f} | {row['tether_radius']:.4g} | {row['mu']:.3f} | "
-                     f"{row['spread']:.3f} | {row['frozen_sigma_min']:.3e} |")
+        split, split_p = q["split"], q["split_uniform_pressure"]
+        rows.append([row["bo"], row["tether_radius"], row["tether_length"], c["sigma_min"],
+                     c["r4_over_L"], c["sigma_2"],
+                     f"{c['noise_plain']:.1e} / {c['noise_uniform_pressure']:.1e}",
+                     c["noise_share_mode1_plain"],
+                     f"{c['response_mode1']['U']:.2e}, {c['response_mode1']['R2']:.2e}",
+                     f"{c['response_mode2']['U']:.2e}, {c['response_mode2']['R2']:.2e}",
+                     f"{max(split['t_n'], split['t_tau']):.1e} / "
+                     f"{max(split_p['t_n'], split_p['t_tau']):.1e}"])
+    lines += markdown_table(
+        ["Bo", "r", "L", "sigma_min / sigma_max", "r^4 / L", "sigma_2",
+         "noise of t (plain / equal pressures)", "share of the noise on mode 1",
+         "dU/U, dR2/R2 per unit t on mode 1", "on mode 2",
+         "t change, panels split (plain / equal pressures)"], rows,
+        [".1f", ".4g", ".3g", ".2e", ".2e", ".2e", None, ".3f", None, None, None])
+    lines += ["", "## The fixed point", ""]
+    lines += markdown_table(
+        ["Bo", "r", "leading eigenvalue mu of the outer map", "spread",
+         "smallest singular value of the frozen-traction Jacobian (scaled)"],
+        [[row["bo"], row["tether_radius"], row["mu"], row["spread"], row["frozen_sigma_min"]]
+         for row in result["crossing"]], [".1f", ".4g", ".3f", ".3f", ".3e"])
     if result.get("mu_crossing_bo"):
         lines += ["", f"mu = 1 at Bo = {result['mu_crossing_bo']:.1f} (linear interpolation)."]
     lines += ["", "Across these states U/Bo, r and L differ from a quartic in Bo by at most "
@@ -348,25 +347,26 @@ def markdown(result):
               + " of their ranges (" + ", ".join(result["smoothness"]) + ")."]
     p = result["predictors"]
     lines += ["", f"## The first Newton of a step (Bo {p['step'][0]:g}, {p['step'][1]:g} -> "
-              f"{p['step'][2]:g})", "",
-              "| predictor | error psi | error H | error Q | t_n | t_tau | frozen Newton | "
-              "homotopy |", "|---|---|---|---|---|---|---|---|"]
-    for name in ("secant", "aligned"):
-        r = p[name]
-        lines.append(f"| {name} | {r['error']['psi']:.2e} | {r['error']['H']:.2e} | "
-                     f"{r['error']['Q']:.2e} | {r['t_n']:.2e} | {r['t_tau']:.2e} | "
-                     f"{r['newton']} | {r.get('homotopy', '-')} |")
+              f"{p['step'][2]:g})", ""]
+    lines += markdown_table(
+        ["predictor", "error psi", "error H", "error Q", "t_n", "t_tau", "frozen Newton",
+         "homotopy"],
+        [[name, p[name]["error"]["psi"], p[name]["error"]["H"], p[name]["error"]["Q"],
+          p[name]["t_n"], p[name]["t_tau"], p[name]["newton"], p[name].get("homotopy", "-")]
+         for name in ("secant", "aligned")],
+        [None, ".2e", ".2e", ".2e", ".2e", ".2e", None, None])
     t = result["old_settings"]
     lines += ["", f"## The default settings at Bo = {t['bo']:.2f}", "",
               f"Outcome: {t['outcome']} ({len(t['traction_change'])} outer iterations, "
               f"{t['cpu_seconds']:.0f} CPU s).  Traction changes of the last ten: "
               + ", ".join(f"{x:.1e}" for x in t["traction_change"][-10:])
               + "; state changes: " + ", ".join(f"{x:.1e}" for x in t["state_change"][-10:])
-              + ".", "", "## The independent residual against the mesh", "",
-              "| mesh_tol | panels | residual | U | r |", "|---|---|---|---|---|"]
-    for row in result["residual_mesh"]:
-        lines.append(f"| {row['mesh_tol']:.0e} | {row['panels']} | {row['residual']:.1e} | "
-                     f"{row['velocity']:.12g} | {row['tether_radius']:.12g} |")
+              + ".", "", "## The independent residual against the mesh", ""]
+    lines += markdown_table(
+        ["mesh_tol", "panels", "residual", "U", "r"],
+        [[row["mesh_tol"], row["panels"], row["residual"], row["velocity"],
+          row["tether_radius"]] for row in result["residual_mesh"]],
+        [".0e", None, ".1e", ".12g", ".12g"])
     return "\n".join(lines) + "\n"
 
 
@@ -376,6 +376,7 @@ def main(argv=None):
     ap.add_argument("--out", required=True)
     ap.add_argument("--md", required=True)
     args = ap.parse_args(argv)
+    threads.limit(1)
     t_start = time.process_time()
     states = [read_state(p) for p in args.states]
     rigid_traction(state_meridian(states[0].mesh, states[0].X))  # load the kernels

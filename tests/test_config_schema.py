@@ -7,7 +7,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
-CONFIGS = ("config.yaml", "ci.yaml")
+CONFIGS = ("config.yaml", "ci.yaml", "range.yaml")
 
 
 def properties(node, prefix=""):

@@ -27,6 +27,7 @@ import sys
 import numpy as np
 import pandas as pd
 
+from .. import threads
 from ..atomic import atomic_output
 from ..steady.continuation import walk
 from ..steady.solve import solve_state
@@ -116,6 +117,7 @@ def main(argv=None):
     ap.add_argument("--resolution", type=float, default=1.0)
     ap.add_argument("--step", type=float, default=20.0)
     args = ap.parse_args(argv)
+    threads.limit(1)
     rows, bracket = tether_onset(args.delta, args.min_aspect, args.bo_max, args.resolution,
                                  args.step, progress=lambda m: print(m, file=sys.stderr))
     head = (f"# onset: {bracket[0]:.10g} {bracket[1]:.10g}\n" if bracket

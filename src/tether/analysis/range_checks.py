@@ -8,11 +8,11 @@ Usage: python -m tether.analysis.range_checks STATES.csv CHAINS.csv OUT.md STATI
 Per state (one row of STATIONARY.csv, tether.analysis.tables): the independent residual,
 the largest relative difference of U, r, L, R2, gamma_j between its two meshes
 (``mesh_check_difference``, tether steady --path-mesh-tol), the area and volume errors, and
-whether each is within its bound (STATES.csv).  Per chain (one Delta): the first listed Bo with a tether,
-the highest Bo, the thinnest tether and the largest aspect ratio, and the chain's CPU time
-(the sum of its jobs' Snakemake benchmark records, RUNTIME.csv, tether.analysis.runtime)
-against its bound (CHAINS.csv).  OUT.md has both tables and says which checks fail, by how
-much.
+whether each is within its bound (STATES.csv).  Per chain (one Delta): the first listed Bo
+with a tether, the highest Bo, the thinnest tether and the largest aspect ratio, and the
+chain's CPU time (the sum of its jobs' Snakemake benchmark records, RUNTIME.csv,
+tether.analysis.runtime) against its bound (CHAINS.csv).  OUT.md has both tables and says
+which checks fail, by how much.
 """
 import argparse
 import sys
@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ..atomic import atomic_output
+from .markdown import finite, markdown_table
 from .tables import write_csv
 
 
@@ -60,27 +61,28 @@ def chain_summary(df, runtime, thinnest_radius, chain_cpu):
 
 
 def markdown(states, chains, bounds):
-    lines = ["| Delta | states | first listed Bo with a tether | highest Bo | thinnest r | "
-             "largest L/(2r) | chain CPU [s] | states passing every check |",
-             "|---|---|---|---|---|---|---|---|"]
+    chain_rows = []
     for _, c in chains.iterrows():
         s = states[np.isclose(states["delta"], c["delta"])]
-        lines.append(f"| {c['delta']:g} | {int(c['states'])} | {c['first_bo_with_tether']:g} | "
-                     f"{c['highest_bo']:g} | {c['thinnest_radius']:.3g} | "
-                     f"{c['largest_aspect_ratio']:.0f} | {c['chain_cpu_seconds']:.0f} | "
-                     f"{int(s['passed'].sum())} of {len(s)} |")
+        chain_rows.append([c["delta"], int(c["states"]), c["first_bo_with_tether"],
+                           c["highest_bo"], c["thinnest_radius"], c["largest_aspect_ratio"],
+                           c["chain_cpu_seconds"], f"{int(s['passed'].sum())} of {len(s)}"])
+    lines = markdown_table(
+        ["Delta", "states", "first listed Bo with a tether", "highest Bo", "thinnest r",
+         "largest L/(2r)", "chain CPU [s]", "states passing every check"], chain_rows,
+        ["g", None, finite("g"), "g", finite(".3g"), finite(".0f"), finite(".0f"), None])
     lines += ["", f"Bounds: residual <= {bounds['residual']:g}, two meshes within "
               f"{bounds['mesh_difference']:g} (relative, U, r, L, R2, gamma_j), area and "
               f"volume within {bounds['area_volume']:g}, thinnest r <= "
-              f"{bounds['thinnest_radius']:g}, chain CPU <= {bounds['chain_cpu']:g} s.", "",
-              "| Delta | Bo | r | L/(2r) | panels (check mesh) | residual | mesh difference | "
-              "area / volume error | passed |", "|---|---|---|---|---|---|---|---|---|"]
-    for _, s in states.iterrows():
-        lines.append(f"| {s['delta']:g} | {s['bo']:g} | {s['tether_radius']:.4g} | "
-                     f"{s['aspect_ratio']:.0f} | {int(s['n_panels'])} "
-                     f"({s['mesh_check_n_panels']:.0f}) | {s['residual']:.1e} | "
-                     f"{s['mesh_difference']:.1e} | {s['area_rel_error']:.0e} / "
-                     f"{s['volume_rel_error']:.0e} | {'yes' if s['passed'] else 'no'} |")
+              f"{bounds['thinnest_radius']:g}, chain CPU <= {bounds['chain_cpu']:g} s.", ""]
+    lines += markdown_table(
+        ["Delta", "Bo", "r", "L/(2r)", "panels (check mesh)", "residual", "mesh difference",
+         "area / volume error", "passed"],
+        [[s["delta"], s["bo"], s["tether_radius"], s["aspect_ratio"],
+          f"{int(s['n_panels'])} ({s['mesh_check_n_panels']:.0f})", s["residual"],
+          s["mesh_difference"], f"{s['area_rel_error']:.0e} / {s['volume_rel_error']:.0e}",
+          "yes" if s["passed"] else "no"] for _, s in states.iterrows()],
+        ["g", "g", finite(".4g"), finite(".0f"), None, ".1e", finite(".1e"), None, None])
     failed = []
     for _, c in chains.iterrows():
         if not c["thinnest_ok"]:

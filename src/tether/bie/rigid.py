@@ -19,21 +19,21 @@ meshes.)  The system is equilibrated (row, then column max-norm scaling), factor
 by LU and solved with iterative refinement; the refinement steps and the final residual
 are recorded.
 
-**Thin necks: the compartment pressure.**  A body made of bulbs joined by a thin tube
-(a tethered vesicle: mother and daughter) has, besides n, a near-null mode of the single
+**Thin necks: the compartment pressure.**  A body made of bulbs joined by a thin tube (a
+tethered vesicle: mother and daughter) has, besides n, a near-null mode of the single
 layer: a uniform normal traction on one compartment balanced on the other, i.e. a
 difference of interior pressure between the bulbs.  Its only effect is a Poiseuille flow
 through the tube, whose flux is ~ r^4 / L of the pressure difference (tube radius r, length
-L), so the singular value of that mode falls as r^4 / L (7.8e-10 of the largest at r =
-0.0082, L = 6.1; ``studies/stall_diagnosis.py``).  The solve then determines the mode's
-amplitude only to ~ eps / sigma: a noise that grows without bound as the tube thins.  The
-continuum solution has a uniform interior pressure (the fluid inside a translating rigid
-body is at rest in its frame).  With ``uniform_pressure`` that physics fixes the mode:
-for every thin neck (:func:`compartments`) the near-null direction v is found by two steps
-of inverse iteration from the uniform normal traction on the far compartment, and the
-solution is moved along v until the interior pressures at the bulbs' centres
-(:func:`axis_pressure_rows`) are equal.  The move changes S t by sigma |c|: at rounding
-level (the residual is recorded before and after).
+L), so the singular value of that mode falls as r^4 / L (3.7e-10 of the largest at r =
+0.0072, L = 6.24, where r^4 / L = 4.4e-10; ``studies/stall_diagnosis.py``).  The solve then
+determines the mode's amplitude only to ~ eps / sigma: a noise that grows without bound as
+the tube thins.  The continuum solution has a uniform interior pressure (the fluid inside a
+translating rigid body is at rest in its frame).  With ``uniform_pressure`` that physics
+fixes the mode: for every thin neck (:func:`compartments`) the near-null direction v is
+found by two steps of inverse iteration from the uniform normal traction on the far
+compartment, and the solution is moved along v until the interior pressures at the bulbs'
+centres (:func:`axis_pressure_rows`) are equal.  The move changes S t by sigma |c|: at
+rounding level (the residual is recorded before and after).
 
 The traction t_rig is the force per area the fluid exerts on the body (docs/theory.md,
 t = -(3/2) e_z on the unit sphere); ``drag = -Int t_z dS`` (6 pi for the unit sphere).
@@ -312,13 +312,12 @@ def equalise_pressures(op, mer, t, neck_ratio=NECK_RATIO, inverse_steps=2):
     info = dict(compartments=q + 1)
     if q == 0:
         return t, info
-    N = mer.n_nodes
     nr, nz = mer.normal
     normal = np.concatenate([nr.ravel(), nz.ravel()])
     z2 = np.concatenate([mer.z.ravel(), mer.z.ravel()])
     # the uniform normal traction beyond each neck, then inverse iteration toward the
     # near-null right singular vectors (their singular values are well separated from the
-    # rest: a factor ~190 at r = 0.0082)
+    # rest: a factor ~180 at r = 0.0072)
     V = np.column_stack([np.where(z2 > zn, normal, 0.0) for zn in necks])
     for _ in range(inverse_steps):
         V = np.column_stack([op.apply_inverse(op.apply_inverse_transpose(v)) for v in V.T])

@@ -66,7 +66,7 @@ def add_parser(sub):
                    "interior pressures, rounding-aware convergence tests, the resistance "
                    "problems of an outer iteration solved by GMRES on one LU, a frozen-"
                    "traction homotopy when a step's first Newton fails, no Newton-Krylov "
-                   "rescue (docs/theory.md section 4; BENCHMARKS.md section 5)")
+                   "rescue (docs/theory.md section 4, 'Thin tethers')")
     p.add_argument("--predictor", choices=("secant", "aligned"), default="secant",
                    help="continuation predictor: 'secant' extrapolates pointwise in the "
                    "normalised arclength, 'aligned' first aligns the tether's junctions "
@@ -121,8 +121,8 @@ def read_seed(path, order):
 
 #: with --thin-tethers a step of up to THIN_EASY_OUTER outer iterations lets the next one
 #: grow, one of more than THIN_HARD_OUTER shrink: beyond Bo ~ 900 at Delta = 0.93 the
-#: outer map has an eigenvalue above 1 and Anderson mixing needs 14-25 iterations on every
-#: step, however short (BENCHMARKS.md section 5)
+#: outer map has an eigenvalue above 1 (studies/stall_diagnosis.py) and Anderson mixing
+#: needs more iterations than below it
 THIN_EASY_OUTER = 20
 THIN_HARD_OUTER = 35
 

@@ -57,8 +57,7 @@ def aligned_predict(state, prev, which, nxt, prev2=None):
     points of ``state`` and of ``prev``, and shape and traction are extrapolated there, so
     that the tether's junctions move with the features instead of being smeared across
     them.  With ``prev2`` (the state before ``prev``) the extrapolation is quadratic
-    (Lagrange through the three states): on long tethers it halves the outer iterations
-    of steps of ~4 % in Bo (BENCHMARKS.md section 5).  Falls back to :func:`predict` when
+    (Lagrange through the three states).  Falls back to :func:`predict` when
     the states do not have the same features or the extrapolated ones would cross.
     """
     if prev is None or abs(getattr(state, which) - getattr(prev, which)) < 1e-14:
@@ -143,8 +142,8 @@ def walk(state, target, which, settings, step, min_step, max_step, progress, pat
     step on).  The step grows by 1.5 after a step of at most ``easy_outer`` outer
     iterations and, if ``hard_outer`` is given, shrinks by 0.7 after one of more than
     ``hard_outer``; with ``max_fraction`` no step is longer than that fraction of the
-    parameter's value (on thin tethers the cost per unit Bo grows beyond ~5 %).  Returns (state, step,
-    prev)."""
+    parameter's value (on thin tethers the cost per unit Bo grows beyond ~5 %).  Returns
+    (state, step, prev)."""
     guess_of = _predictor(predictor)
     prev2 = None
     current = getattr(state, which)

@@ -3,9 +3,10 @@ r"""Feature points of a stationary state in the normalised arclength sigma = s /
 On a tethered shape the solution has internal layers where the tether joins the bulbs: H
 changes from ~1 to ~1/(2 r) within a few tether radii.  As Bo grows the tether lengthens
 and these layers move along sigma, so extrapolating states pointwise in sigma (the secant
-predictor of :mod:`tether.steady.continuation`) puts the layers in the wrong place: at
-(0.93, 494.5 -> 502.4) its error is 64 % of max |H| and 4 % of max |t_tau| against 4 % and
-0.15 % when the layers are aligned first (``studies/stall_diagnosis.py``).
+predictor of :mod:`tether.steady.continuation`) puts the layers in the wrong place: for
+the step (0.93, 800, 850 -> 950) its error in H is 97 % of H's scale (``state_scale``) and
+in t_tau 10 % of max |t_tau|, against 67 % and 2.6 % when the layers are aligned first
+(``studies/stall_diagnosis.py``).
 
 :func:`feature_points` returns, for the panel polynomials of a state, the poles and the
 points that locate the layers: the mother's equator (first maximum of r), the neck (the

@@ -108,8 +108,9 @@ def frozen_homotopy(mesh, start, end, steps=8, min_fraction=1.0 / 64, tol=1e-12,
     previous one.  No boundary integral is involved.  This reaches the frozen problem's
     solution where Newton from a predicted shape does not: on long tethers the predictor
     misplaces the junctions (:mod:`tether.steady.features`) and the damped Newton stalls
-    in a local minimum of its residual (at (0.93, 494.5) for steps above ~10 in Bo; the
-    homotopy reaches the solution for steps of 65).  ``floor``: as in
+    in a local minimum of its residual (the step (0.93, 850 -> 950): Newton from the
+    aligned prediction fails, the homotopy from the state at 850 converges;
+    ``studies/stall_diagnosis.py``).  ``floor``: as in
     :meth:`ShapeProblem.newton`.  Returns X; raises ConvergenceError.
     """
     d0, b0, X, tn0, tt0 = start

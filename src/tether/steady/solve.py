@@ -169,8 +169,8 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
                        and min(recent_t[3:]) >= 0.5 * min(recent_t[:3]))
         # with rounding_floors also: U has settled to tol over the last three iterations
         # while both changes lie in their noise bands (on the thinnest tethers the
-        # traction's ill-determined tube modes keep dt at ~1e-7, dx at ~1e-6 in Q near
-        # the neck, while U is steady to ~3e-10: BENCHMARKS.md section 5)
+        # traction's ill-determined tube modes keep dt and dx in Q near the neck above
+        # tol after U has settled)
         velocities = [h["velocity"] for h in history[-4:]]
         settled = (settings.rounding_floors and exact_inner and len(velocities) == 4
                    and dt < 1e2 * settings.tol and dx < 1e3 * settings.tol

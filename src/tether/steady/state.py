@@ -45,7 +45,7 @@ class SteadySettings:
     krylov_iterations: int = 40
     # the rigid traction's compartment modes fixed by equal interior pressures across thin
     # necks (tether.bie.rigid): without it the traction carries a noise ~ eps L / r^4 that
-    # stalls the outer iteration on thin tethers (BENCHMARKS.md section 5)
+    # stalls the outer iteration on thin tethers (studies/stall_diagnosis.py)
     uniform_pressure: bool = False
     # solve the resistance problems of an outer iteration by GMRES preconditioned with the
     # LU of the first one on the same mesh (tether.bie.rigid.PreconditionedResistance)
