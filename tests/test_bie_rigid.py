@@ -4,7 +4,7 @@ import pytest
 
 from tether.bie.exact import ellipsoid_traction, spheroid_drag
 from tether.bie.rigid import PreconditionedResistance, ResistanceOperator, \
-    axis_pressure_rows, compartments, rigid_traction
+    NEAR_NULL, axis_pressure_rows, compartments, rigid_traction
 from tether.surface.meridian import Meridian
 from tether.surface.shapes import sphere, spheroid
 
@@ -122,6 +122,21 @@ def test_uniform_pressure_fixes_the_compartment_mode_of_a_thin_neck():
     for body in (sphere(1.0, 4), spheroid(1.0, 0.2)):
         a, b = rigid_traction(body), rigid_traction(body, uniform_pressure=True)
         assert b.compartments == 1 and np.array_equal(a.traction_z, b.traction_z)
+
+
+def test_a_neck_whose_mode_is_not_near_null_is_left_alone():
+    # the compartment mode's gain falls as the tube's r^4 (the Poiseuille flux; same
+    # length): 9.8e-7 / 1.4e-8 = 71 from r ~ 0.01 to 0.03, against 81 for r^4.  A wide neck
+    # (tube 0.15 of the bulb's width, still below NECK_RATIO of the smaller bulb) has a
+    # well-determined mode: the traction is left as solved, to the bit
+    thin, thicker = (rigid_traction(dumbbell(k), uniform_pressure=True) for k in (0.01, 0.03))
+    assert thin.neck_gain < NEAR_NULL and thin.compartments == 2
+    assert 0.5 < thicker.neck_gain / thin.neck_gain / 3.0 ** 4 < 2.0
+    mer = dumbbell(0.15)
+    assert len(compartments(mer)[1]) == 1
+    a, b = rigid_traction(mer), rigid_traction(mer, uniform_pressure=True)
+    assert b.neck_gain > 1e2 * NEAR_NULL and b.compartments == 1
+    assert np.array_equal(a.traction_z, b.traction_z) and b.pressure_correction == 0.0
 
 
 def test_preconditioned_resistance_solves_a_nearby_shape():

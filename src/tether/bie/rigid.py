@@ -32,7 +32,8 @@ translating rigid body is at rest in its frame).  With ``uniform_pressure`` that
 fixes the mode: for every thin neck (:func:`compartments`) the near-null direction v is
 found by two steps of inverse iteration from the uniform normal traction on the far
 compartment, and the solution is moved along v until the interior pressures at the bulbs'
-centres (:func:`axis_pressure_rows`) are equal.  The move changes S t by sigma |c|: at
+centres (:func:`axis_pressure_rows`) are equal, if the mode is near-null (its gain below
+:data:`NEAR_NULL`; a wide neck's is not).  The move changes S t by sigma |c|: at
 rounding level (the residual is recorded before and after).
 
 The traction t_rig is the force per area the fluid exerts on the body (docs/theory.md,
@@ -50,6 +51,12 @@ from .single_layer import single_layer_matrix
 #: a neck is thin (its compartments get the uniform-pressure condition) when its radius is
 #: below this fraction of the smaller of the two bulbs it joins
 NECK_RATIO = 0.5
+#: ... and when its compartment mode is near-null: a unit of the mode changes the velocity
+#: on S by less than this fraction of what a unit of the solution does.  Below it the
+#: mode's rounding noise, ~ eps / gain, exceeds ~2e-9.  A neck just below NECK_RATIO on a
+#: pear-shaped vesicle is not near-null (gain 2.1e-4 at Delta = 0.5, Bo = 240): its mode is
+#: well determined, and the move (there 0.87 of max |t|) would break S t = e_z (to 4.4e-4)
+NEAR_NULL = 1e-7
 #: sub-panels per panel of the interior-pressure quadrature (the bulb centres lie at a
 #: bulb radius from the surface, panels may be longer)
 PRESSURE_SUBPANELS = 4
@@ -71,6 +78,7 @@ class RigidTraction:
     pressure_mismatch: float = 0.0     # max interior-pressure difference before the move
     residual_uncorrected: float = np.nan   # max |S t - e_z| before the move
     krylov_iterations: int = 0         # GMRES iterations (PreconditionedResistance only)
+    neck_gain: float = np.nan          # smallest compartment-mode gain of the necks found
 
 
 class ResistanceOperator:
@@ -94,6 +102,10 @@ class ResistanceOperator:
         self.deflated = deflated
         self.lu = scipy.linalg.lu_factor(scaled, check_finite=False)
         self.n_nodes = N
+
+    def matvec(self, v):
+        """The deflated operator applied to v."""
+        return self.deflated @ v
 
     def apply_inverse(self, v):
         """The factorised deflated operator's inverse applied to v (no refinement)."""
@@ -301,16 +313,18 @@ def axis_pressure_rows(mer, z_axis, subpanels=PRESSURE_SUBPANELS):
     return out
 
 
-def equalise_pressures(op, mer, t, neck_ratio=NECK_RATIO, inverse_steps=2):
+def equalise_pressures(op, mer, t, neck_ratio=NECK_RATIO, inverse_steps=2,
+                       near_null=NEAR_NULL):
     """Move the solution t of the deflated system along the near-null compartment modes
     until the interior pressures at the bulbs' centres are equal (module docstring).
 
-    Returns (t, dict of the RigidTraction fields compartments, pressure_correction,
-    pressure_mismatch)."""
+    A neck of :func:`compartments` is corrected only if its mode's gain, |A v| / |v| over
+    |A t| / |t| (A the deflated operator, v the mode), is below ``near_null``.  Returns
+    (t, dict of the RigidTraction fields compartments (1 + the necks corrected),
+    pressure_correction, pressure_mismatch, neck_gain)."""
     centres, necks = compartments(mer, neck_ratio)
-    q = len(necks)
-    info = dict(compartments=q + 1)
-    if q == 0:
+    info = dict(compartments=1)
+    if len(necks) == 0:
         return t, info
     nr, nz = mer.normal
     normal = np.concatenate([nr.ravel(), nz.ravel()])
@@ -318,12 +332,23 @@ def equalise_pressures(op, mer, t, neck_ratio=NECK_RATIO, inverse_steps=2):
     # the uniform normal traction beyond each neck, then inverse iteration toward the
     # near-null right singular vectors (their singular values are well separated from the
     # rest: a factor ~180 at r = 0.0072)
-    V = np.column_stack([np.where(z2 > zn, normal, 0.0) for zn in necks])
-    for _ in range(inverse_steps):
-        V = np.column_stack([op.apply_inverse(op.apply_inverse_transpose(v)) for v in V.T])
-        V, _ = np.linalg.qr(V)
+    modes = []
+    for zn in necks:
+        v = np.where(z2 > zn, normal, 0.0)
+        for _ in range(inverse_steps):
+            v = op.apply_inverse(op.apply_inverse_transpose(v))
+            v /= np.linalg.norm(v)
+        modes.append(v)
+    solution_gain = np.linalg.norm(op.matvec(t)) / np.linalg.norm(t)
+    gains = [np.linalg.norm(op.matvec(v)) / solution_gain for v in modes]
+    thin = [k for k, g in enumerate(gains) if g < near_null]
+    info.update(neck_gain=float(min(gains)), compartments=len(thin) + 1)
+    if not thin:
+        return t, info
+    V, _ = np.linalg.qr(np.column_stack([modes[k] for k in thin]))
     P = axis_pressure_rows(mer, centres)
-    D = P[1:] - P[:-1]                       # pressure differences of neighbouring bulbs
+    # pressure differences across the corrected necks (neck k joins bulbs k and k + 1)
+    D = np.array([P[k + 1] - P[k] for k in thin])
     mismatch = D @ t
     coef = np.linalg.solve(D @ V, -mismatch)
     move = V @ coef
