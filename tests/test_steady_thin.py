@@ -164,3 +164,20 @@ def test_cli_path_mesh_records_both_meshes(tmp_path, tethered):
     # the final mesh is refined until the residual meets its target (at most 4 times)
     assert a["final_mesh_tol"] <= 1e-12
     assert a["residual"] <= 3e-10 or a["final_mesh_tol"] < 1.3e-14
+
+
+def test_a_failed_step_is_halved_from_the_step_tried(pear, monkeypatch):
+    # with max_fraction the step tried is at most 4 % of Bo (4 at Bo = 100): a failure
+    # halves that, not the longer step the bound cut short (which retried the same Bo)
+    st, _ = pear
+    tried = []
+
+    def fail(delta, bond, seed=None, settings=None):
+        tried.append(bond)
+        raise state.ConvergenceError("no convergence")
+
+    monkeypatch.setattr(cont, "solve_state", fail)
+    with pytest.raises(cont.ContinuationError):
+        cont.walk(st, 200.0, "bond", state.SteadySettings(), 100.0, 0.5, 250.0, None, [],
+                  max_fraction=0.04)
+    assert tried == [104.0, 102.0, 101.0, 100.5]

@@ -152,10 +152,12 @@ def walk(state, target, which, settings, step, min_step, max_step, progress, pat
         prev = None
     while abs(target - current) > 1e-12 * max(1.0, abs(target)):
         direction = np.sign(target - current)
-        room = abs(target - current)
+        # the step tried: at most max_fraction of the parameter's value; a failed one is
+        # halved from what was tried (not from a longer step the bound cut short)
+        tried = step
         if max_fraction is not None and current != 0:
-            room = min(room, max(max_fraction * abs(current), min_step))
-        nxt = current + direction * min(step, room)
+            tried = min(step, max(max_fraction * abs(current), min_step))
+        nxt = current + direction * min(tried, abs(target - current))
         delta = nxt if which == "delta" else state.delta
         bond = nxt if which == "bond" else state.bond
         guess = guess_of(state, prev, which, nxt) if predictor == "secant" else \
@@ -166,7 +168,7 @@ def walk(state, target, which, settings, step, min_step, max_step, progress, pat
         except (ConvergenceError, ResolutionError) as exc:
             if isinstance(exc, ResolutionError):
                 raise
-            step *= 0.5
+            step = 0.5 * tried
             if progress:
                 progress(f"  step to {which}={nxt:g} failed ({exc}); halving to {step:g}")
             if step < min_step:
