@@ -19,7 +19,11 @@ steady:
   residual_target: 1.0e-8  # the final mesh refined further where the residual is above it
   tol: 1.0e-8             # outer iteration; on thin tethers its changes settle at ~1e-9
   max_panels: 800
-  bo_step: 100           # the first step of a job (at most max_bo_step_fraction Bo)
+  # the first step of a job (at most max_bo_step_fraction Bo), as in config.yaml: from
+  # Bo = 0 at Delta = 0.5 a first step of 100 lands on another stationary branch
+  # (`tether steady --delta 0.5 --bo 100 --bo-step 100`: U = -22.3755, shape aspect ratio
+  # 1.085, against -22.2810 and 1.327 with --bo-step 20 and on the default sweep's chain)
+  bo_step: 25
   max_bo_step: 250
   max_bo_step_fraction: 0.04   # longer steps cost more per unit Bo on thin tethers
   thin_tethers: true
