@@ -15,8 +15,10 @@ rule paper:
     output:
         committed(f"{OUT}/paper/reproduction.md"),
     params:
-        # the stability study's committed result, read if present (as for Fig. 1)
+        # the committed results of the targets stability and rest, read if present (as
+        # for Fig. 1 to rest), not inputs: the default target does not recompute them
         stability=f"--stability {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
+        rest=f"--rest {REST_STATUS}" if os.path.exists(REST_STATUS) else "",
     log:
         f"{LOGS}/paper.log",
     conda:
@@ -24,7 +26,7 @@ rule paper:
     shell:
         "python paper/build.py {output} {input.fit} {input.table} "
         "{input.bie} {input.steady_wp} {input.evolve} {input.evolve_wp} {params.stability} "
-        "--inference {input.inference} 2> {log}"
+        "--inference {input.inference} {params.rest} 2> {log}"
 
 
 rule paper_benchmarks:
@@ -36,7 +38,7 @@ rule paper_benchmarks:
         hard=f"{OUT}/tables/hard_cases.md",
         diagnosis=f"{OUT}/benchmarks/fig1_diagnosis.json",
         long_time=[f"{OUT}/benchmarks/long_time_comparison.md"] if LONG_TIME else [],
-        stability=f"{OUT}/benchmarks/stability_spectra.md",
+        stability=f"{OUT}/stability/spectra.md",
         schemes=f"{OUT}/benchmarks/fig1_schemes.md",
     output:
         committed(f"{OUT}/paper/benchmarks.md"),
