@@ -41,6 +41,39 @@ properties:
         type: number
         exclusiveMinimum: 0
         maximum: 5000
+      # optional: the thin-tether settings of config/range.yaml
+      thin_tethers:
+        description: the solver settings for thin tethers (`--thin-tethers`); default off
+        type: boolean
+      predictor:
+        description: continuation predictor, pointwise secant or with the tether's junctions
+          aligned (`--predictor`); default secant
+        enum: [secant, aligned]
+      max_bo_step:
+        description: largest continuation step in Bo (`--max-bo-step`); default 40
+        type: number
+        exclusiveMinimum: 0
+        maximum: 5000
+      max_bo_step_fraction:
+        description: largest continuation step in Bo relative to Bo
+          (`--max-bo-step-fraction`); default none
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+      path_mesh_tol:
+        description: panel refinement tolerance of the continuation steps; the listed state
+          is solved again at mesh_tol and both meshes are recorded (`--path-mesh-tol`);
+          default mesh_tol
+        type: number
+        minimum: 1.0e-16
+        maximum: 1.0e-3
+      residual_target:
+        description: with path_mesh_tol, the final mesh is refined (mesh_tol / 3, at most
+          four times) until the independent residual is at most this
+          (`--residual-target`); default none
+        type: number
+        minimum: 1.0e-16
+        maximum: 1.0e-3
     required: [order, mesh_tol, tol, max_panels, bo_step]
     additionalProperties: false
   chains:
@@ -344,4 +377,77 @@ properties:
             $ref: "#/definitions/positive"
         required: [delta, bo, tol, filter_order, max_grid, max_wall]
     required: [bie]
+  range:
+    description: the experimental range (config/range.yaml; target `range`, rules/range.smk)
+    type: object
+    properties:
+      sweep_table:
+        description: the default run's table of states, drawn beside the range's (its
+          fit/lambda.json is read from the same run directory)
+        type: string
+      onset:
+        description: the tether onset, one continuation from Bo = 0 per excess area
+          (tether.analysis.onset)
+        type: object
+        properties:
+          deltas:
+            description: the excess areas whose onset is bracketed
+            type: array
+            items: {$ref: "#/definitions/positive"}
+            minItems: 1
+          min_aspect_ratio:
+            description: a state is tethered when L/(2r) is at least this (`--min-aspect`)
+            $ref: "#/definitions/positive"
+          bo_max:
+            description: the continuation from Bo = 0 gives up above this Bo (`--bo-max`)
+            $ref: "#/definitions/positive"
+          resolution:
+            description: the onset Bo is bracketed to this width (`--resolution`)
+            $ref: "#/definitions/positive"
+        required: [deltas, min_aspect_ratio, bo_max, resolution]
+        additionalProperties: false
+      stall_study:
+        description: the states studies/stall_diagnosis.py reads (rule stall_diagnosis);
+          each must be a state of the chains
+        type: object
+        properties:
+          delta:
+            description: excess area of the chain it reads
+            $ref: "#/definitions/positive"
+          bo:
+            description: Bond numbers of the states, increasing
+            type: array
+            items: {type: number, minimum: 0}
+            minItems: 3
+        required: [delta, bo]
+        additionalProperties: false
+      checks:
+        description: what every state of the range is checked against
+          (tether.analysis.range_checks)
+        type: object
+        properties:
+          residual:
+            description: largest independent residual of a state
+            $ref: "#/definitions/positive"
+          mesh_difference:
+            description: largest relative difference of U, r, L, R2, gamma_j between the two
+              meshes of a state
+            $ref: "#/definitions/positive"
+          area_volume:
+            description: largest relative error of area and volume
+            $ref: "#/definitions/positive"
+          thinnest_radius:
+            description: the thinnest tether of a chain must be at most this radius
+            $ref: "#/definitions/positive"
+          chain_cpu_seconds:
+            description: largest CPU time of a chain (its jobs' benchmark records summed)
+            $ref: "#/definitions/positive"
+        required: [residual, mesh_difference, area_volume, thinnest_radius,
+                   chain_cpu_seconds]
+        additionalProperties: false
+      asymptote_max_radius:
+        description: states with r below this enter the fit of 2 r^2 gamma_j against r
+        $ref: "#/definitions/positive"
+    required: [sweep_table, onset, stall_study, checks, asymptote_max_radius]
+    additionalProperties: false
 required: [run, steady, chains, fig1, fig2, fig3, fit, benchmarks]

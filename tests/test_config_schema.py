@@ -7,7 +7,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
-CONFIGS = ("config.yaml", "ci.yaml")
+CONFIGS = ("config.yaml", "ci.yaml", "range.yaml")
 
 
 def properties(node, prefix=""):
@@ -59,4 +59,4 @@ def test_the_committed_parameter_table_is_what_the_schema_gives():
     table = "\n".join(parameter_table(SCHEMA, configs)) + "\n"
     assert (ROOT / "config" / "parameters.md").read_text() == table, (
         "rerun: python -m tether.config_table config/schema.yaml config/parameters.md "
-        "config/config.yaml config/ci.yaml")
+        "config/config.yaml config/ci.yaml config/range.yaml")
