@@ -156,3 +156,15 @@ def test_the_fig1_grid_run_cost_is_the_committed_record():
     assert (f"{record.s.iloc[0]:.0f} s wall and {record.cpu_time.iloc[0]:.0f} CPU-seconds "
             "with ROS34PW2") in benchmarks
     assert f"now {record.cpu_time.iloc[0]:.0f} s, 4b" in benchmarks
+
+
+def test_the_fresh_clone_times_are_the_committed_record():
+    values = dict(line.split() for line in
+                  (ROOT / "benchmarks" / "records" / "fresh_clone.txt").read_text().splitlines()
+                  if line and not line.startswith(("#", " ", "(")))
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    benchmarks = " ".join((ROOT / "BENCHMARKS.md").read_text().split())
+    pip, run = int(values["pip_install_seconds"]), int(values["snakemake_cores_2_seconds"])
+    assert f"`pip install` {pip} s and `snakemake --cores 2` {run:,} s" in readme
+    assert (f"({values['snakemake_jobs']} jobs) | {run:,} s wall, after {pip} s of "
+            "`pip install`") in benchmarks
