@@ -41,7 +41,8 @@ from tether.evolve.profiles import SpectralProfile
 from tether.evolve.record import measurements
 from tether.evolve.remesh import resolution_tail
 from tether.evolve.settings import EvolveSettings
-from tether.evolve.spectral import basis, cos_coefficients, sin_coefficients
+from tether.evolve.spectral import basis
+from tether.dynamics.handover import GridShape
 from tether.evolve.stepper import Evolver
 from tether.steady.files import read_attrs
 from tether.bie.quadrature import differentiation_matrix, gauss_legendre
@@ -89,48 +90,27 @@ def steady_state_on_evolve_grids(path, delta, bond, grids):
     return out
 
 
-class Transfer:
-    """The dynamic state's r, z, psi, H, Q, gamma as exact functions of sigma = s / L."""
+class Transfer(GridShape):
+    """The dynamic state's r, z, psi, H, Q, gamma as exact functions of sigma = s / L
+    (:class:`tether.dynamics.handover.GridShape`), with the area and volume slots of the
+    stationary solver's components and the time stepper's traction."""
 
     def __init__(self, rec):
         st = rec.state
         self.B = basis(len(st.r), rec.settings.q, rec.settings.n)
         self.frame = Frame(self.B, st.r, st.z, rec.bond, 0.0)
         self.U = self.frame.diagnostics()["velocity"]
-        self.prof = SpectralProfile(self.B, st.r, st.z, self.frame.gamma)
-        self.length = self.prof.length
+        super().__init__(self.B, st.r, st.z, self.frame.gamma)
 
     def values(self, sigma):
-        p = self.prof
-        t = p.theta_of_s(np.asarray(sigma).ravel() * self.length)
-        r = [p.r_theta(t, k) for k in range(4)]
-        z = [p.z_theta(t, k) for k in range(4)]
-        g = np.hypot(r[1], z[1])
-        psi = np.arctan2(z[1], r[1])
-        psi = np.where(psi < -0.5 * np.pi, psi + 2 * np.pi, psi)
-        num = r[1] * z[2] - z[1] * r[2]
-        dg = (r[1] * r[2] + z[1] * z[2]) / g
-        c_m = num / g ** 3
-        dc_m = ((r[1] * z[3] - z[1] * r[3]) / g ** 3 - 3 * num * dg / g ** 4) / g
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c_phi = z[1] / (g * r[0])
-            dc_phi = (z[2] / (g * r[0]) - z[1] * dg / (g ** 2 * r[0])
-                      - z[1] * r[1] / (g * r[0] ** 2)) / g
-        y = np.zeros(t.shape + (se.N_COMP,))
-        y[:, se.R], y[:, se.Z], y[:, se.PSI] = r[0], z[0], psi
-        y[:, se.H] = -0.5 * (c_m + c_phi)
-        with np.errstate(invalid="ignore"):
-            y[:, se.Q] = -0.5 * r[0] * (dc_m + dc_phi)
-        y[:, se.GAMMA] = p.gamma_theta(t)
-        return y.reshape(np.shape(sigma) + (se.N_COMP,))
+        shape = super().values(sigma)
+        y = np.zeros(shape.shape[:-1] + (se.N_COMP,))
+        y[..., :shape.shape[-1]] = shape
+        return y
 
     def dynamic_traction(self, sigma):
         """(Df_r, Df_z) of the time stepper at sigma (its Fourier series)."""
-        B, fr = self.B, self.frame
-        t = self.prof.theta_of_s(np.asarray(sigma).ravel() * self.length)
-        dfr = np.sin(np.outer(t, B.k_sin)) @ sin_coefficients(B, fr.Df[:B.N])
-        dfz = np.cos(np.outer(t, B.k_cos)) @ cos_coefficients(B, fr.Df[B.N:])
-        return dfr, dfz
+        return self.grid_field(self.B, self.frame.Df, sigma)
 
     def mesh_state(self, settings, max_rounds=12):
         breaks = np.linspace(0.0, 1.0, 49)
