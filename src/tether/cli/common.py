@@ -7,6 +7,7 @@ exit status 2, before anything is computed or written.
 import argparse
 import math
 import os
+import sys
 from pathlib import Path
 
 from .. import scene
@@ -121,3 +122,15 @@ def set_threads(threads):
         return
     from ..threads import blas_set_by_environment, limit
     limit(threads, blas=not blas_set_by_environment())
+
+
+def exit_status_of_run(record, out, t_end):
+    """0 when a written ``tether evolve`` run reached t_end (or, without one, a stationary
+    shape); 4, with a line on stderr saying how to continue it, when a cap stopped it."""
+    if record.complete:
+        return 0
+    what = "t_end" if math.isfinite(t_end) else "a stationary shape"
+    print(f"tether evolve: a cap (--max-steps or --max-wall) was reached before {what}; "
+          f"{out} is written with complete = False (continue it with --resume)",
+          file=sys.stderr)
+    return 4

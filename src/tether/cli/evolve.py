@@ -33,7 +33,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from .common import InputError, add_case_arguments, add_threads_argument, \
-    check_output_path, int_in, real_in, set_threads
+    check_output_path, exit_status_of_run, int_in, real_in, set_threads
 
 #: accepted ranges of the numerical options:
 #: --t-end in (0, 1e6]: times in eta R0^3 / kappa; the Fig. 1 run ends at t = 1, and 1e6
@@ -238,7 +238,6 @@ def run(args):
     if args.discretisation == "panels":
         from . import evolve_panels
         return evolve_panels.run(args, initial)
-    import numpy as np
 
     from ..evolve.files import read_record, write_record
     from ..evolve.initial import initial_state
@@ -339,11 +338,5 @@ def run(args):
              f"U = {d['velocity']:.10g}, area drift {record.area_drift:.1e}, volume drift "
              f"{record.volume_drift:.1e}, max div {record.max_div:.1e}, "
              f"{time.perf_counter() - t0:.1f} s")
-    if not record.complete:
-        what = "t_end" if np.isfinite(t_end) else "a stationary shape"
-        print(f"tether evolve: a cap (--max-steps or --max-wall) was reached before {what}; "
-              f"{out} is written with complete = False (continue it with --resume)",
-              file=sys.stderr)
-        return 4
-    return 0
+    return exit_status_of_run(record, out, t_end)
 

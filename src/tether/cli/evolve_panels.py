@@ -14,7 +14,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from .common import InputError, set_threads
+from .common import InputError, exit_status_of_run, set_threads
 
 #: options of the Fourier-grid stepper only (their defaults are applied by tether.cli.evolve)
 GRID_ONLY = ("grid", "max_grid", "filter_order", "scheme", "deflate_every", "pressure_gauge")
@@ -30,7 +30,6 @@ def check_arguments(args):
 
 def run(args, initial):
     check_arguments(args)
-    import numpy as np
 
     from ..dynamics.files import read_run, write_run
     from ..dynamics.run import new_record, run as run_record, start
@@ -103,10 +102,4 @@ def run(args, initial):
     progress(f"wrote {out}: t = {stepper.t:.6g}, stationary {record.stationary}, "
              f"U = {d.get('centroid_velocity', float('nan')):.10g}, "
              f"{time.perf_counter() - t0:.1f} s")
-    if not record.complete:
-        what = "t_end" if np.isfinite(t_end) else "a stationary shape"
-        print(f"tether evolve: a cap (--max-steps or --max-wall) was reached before {what}; "
-              f"{out} is written with complete = False (continue it with --resume)",
-              file=sys.stderr)
-        return 4
-    return 0
+    return exit_status_of_run(record, out, t_end)
