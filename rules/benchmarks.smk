@@ -3,6 +3,18 @@
 # diagnosis, so this target runs rules/studies.smk too.
 
 
+# the results written as JSON or CSV only, as Markdown pages (BENCHMARKS.md quotes them)
+BENCHMARK_TABLES = {
+    "blas_threads": f"{OUT}/benchmarks/blas_threads.csv",
+    "fig1_targets": f"{OUT}/benchmarks/fig1_schemes.json",
+    "step_profile": f"{OUT}/benchmarks/step_profile.json",
+    "stepper_variants": f"{OUT}/benchmarks/stepper_variants.json",
+    "fig1_diagnosis": f"{OUT}/benchmarks/fig1_diagnosis.json",
+    "slow_manifold_step": f"{OUT}/benchmarks/slow_manifold_step.json",
+    "exact_jacobian_probe": f"{OUT}/benchmarks/exact_jacobian_probe.json",
+}
+
+
 rule benchmarks:
     input:
         f"{OUT}/figures/bie_work_precision.pdf",
@@ -16,6 +28,8 @@ rule benchmarks:
         f"{OUT}/figures/continuation_reach.pdf",
         f"{OUT}/tables/hard_cases.md",
         f"{OUT}/paper/benchmarks.md",
+        f"{OUT}/reach/reach.md",
+        [f"{OUT}/benchmarks/{name}.md" for name in BENCHMARK_TABLES],
         rules.studies.input,
 
 
@@ -287,3 +301,33 @@ rule hard_cases:
     shell:
         "python benchmarks/hard_cases.py {output.csv} {output.md} {input.table} "
         "{input.evolve} {input.reach} {input.evolve_hard} 2> {log}"
+
+
+rule benchmark_table:
+    """A benchmark's JSON or CSV as a Markdown page (tether.analysis.benchmark_tables)."""
+    input:
+        lambda wc: BENCHMARK_TABLES[wc.name],
+    output:
+        committed(f"{OUT}/benchmarks/{{name}}.md"),
+    wildcard_constraints:
+        name="|".join(BENCHMARK_TABLES),
+    log:
+        f"{LOGS}/benchmark_table/{{name}}.log",
+    conda:
+        ENV
+    shell:
+        "python -m tether.analysis.benchmark_tables {wildcards.name} {output} {input} 2> {log}"
+
+
+rule reach_table:
+    """One row per continuation of the reach study."""
+    input:
+        [f"{OUT}/reach/d{spell(d)}.csv" for d in REACH["deltas"]],
+    output:
+        committed(f"{OUT}/reach/reach.md"),
+    log:
+        f"{LOGS}/reach_table.log",
+    conda:
+        ENV
+    shell:
+        "python -m tether.analysis.benchmark_tables reach {output} {input} 2> {log}"
