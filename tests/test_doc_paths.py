@@ -107,12 +107,17 @@ def ignored(path, root=ROOT):
 
 
 def documents(root=ROOT):
-    """(name, text) of every text whose quoted paths are checked."""
+    """(name, text) of every text whose quoted paths are checked: the pages without the
+    text of their include blocks (generated files, quoted as they are:
+    tests/test_docs.py::test_every_included_generated_file_is_quoted_as_it_is)."""
+    from tether.analysis.markdown import INCLUDE
+
     pages = [root / "README.md", root / "BENCHMARKS.md", root / "paper" / "README.md",
              *sorted((root / "docs").glob("*.md")), *sorted((root / "config").glob("*.md"))]
     for page in pages:
         if page.exists():
-            yield page, page.read_text()
+            yield page, INCLUDE.sub(lambda m: f"<!-- include {m.group(1)} -->",
+                                    page.read_text())
     tracked = subprocess.run(["git", "ls-files", "*.py"], cwd=root, capture_output=True,
                              text=True, check=True).stdout.split()
     for name in tracked:

@@ -155,7 +155,7 @@ def test_the_fig1_grid_run_cost_is_the_committed_record():
     benchmarks = " ".join((ROOT / "BENCHMARKS.md").read_text().split())
     assert (f"{record.s.iloc[0]:.0f} s wall and {record.cpu_time.iloc[0]:.0f} CPU-seconds "
             "with ROS34PW2") in benchmarks
-    assert f"now {record.cpu_time.iloc[0]:.0f} s, 4b" in benchmarks
+    assert f"| {record.cpu_time.iloc[0]:.0f} s on one core (4b) |" in benchmarks
 
 
 def test_the_fresh_clone_times_are_the_committed_record():
@@ -168,3 +168,80 @@ def test_the_fresh_clone_times_are_the_committed_record():
     assert f"`pip install` {pip} s and `snakemake --cores 2` {run:,} s" in readme
     assert (f"({values['snakemake_jobs']} jobs) | {run:,} s wall, after {pip} s of "
             "`pip install`") in benchmarks
+
+
+def benchmarks_text():
+    return " ".join((ROOT / "BENCHMARKS.md").read_text().split())
+
+
+def test_benchmarks_sweep_numbers_are_the_committed_table_and_records():
+    table = pd.read_csv(FULL / "tables" / "stationary.csv")
+    runtime = pd.read_csv(ROOT / "benchmarks" / "records" / "runtime.csv")
+    text = benchmarks_text()
+    n = len(table)
+    assert len(runtime) == n
+    assert f"## 3. The sweep (`snakemake --cores 2`): {n} stationary states" in text
+    assert (f"| states | {n} (Delta {table.delta.min():g}-{table.delta.max():g}), one job "
+            "each |") in text
+    assert (f"| CPU time of the {n} state jobs | {runtime.cpu_seconds.sum():.0f} s "
+            "(Snakemake's `cpu_time`;") in text
+    assert (f"Over the {n} states of the sweep, area and volume computed from the node "
+            f"positions alone are within {table.area_rel_error.abs().max():.1e} (area) and "
+            f"{table.volume_rel_error.abs().max():.1e} (volume) of their targets, and the two "
+            f"estimates of U agree to {table.force_balance_error.abs().max():.1e} or better "
+            f"(median {table.force_balance_error.abs().median():.1e})") in text
+
+
+def test_benchmarks_bie_prose_holds_for_the_committed_csv():
+    # section 1: at AR 200 the uniform mesh's best drag takes several times the unknowns
+    # and time of the graded 16-node mesh's and is worse; its traction error is orders of
+    # magnitude larger on the cheapest run meeting the target; the best drag of every
+    # aspect ratio comes from 16-node panels
+    df = pd.read_csv(FULL / "benchmarks" / "bie_work_precision.csv", comment="#")
+
+    def best(ar, variant):
+        g = df[(df.aspect_ratio == ar) & (df.variant == variant)]
+        return g.sort_values(["drag_rel_error", "seconds"]).iloc[0]
+
+    def cheapest(ar, variant, target=1e-8):
+        g = df[(df.aspect_ratio == ar) & (df.variant == variant) & (df.drag_rel_error <= target)]
+        return g.sort_values("seconds").iloc[0]
+    uniform, graded = best(200, "uniform n=16"), best(200, "graded n=16")
+    assert uniform.unknowns >= 2 * graded.unknowns and uniform.seconds >= 2 * graded.seconds
+    assert uniform.drag_rel_error > graded.drag_rel_error
+    assert (cheapest(200, "uniform n=16").traction_rel_error
+            >= 100 * cheapest(200, "graded n=16").traction_rel_error)
+    for ar, g in df.groupby("aspect_ratio"):
+        top = g.drag_rel_error.min()
+        assert (g[g.drag_rel_error == top].order == 16).any(), ar
+    assert "the most accurate drag of every aspect ratio comes from 16-node panels" in \
+        benchmarks_text()
+
+
+def test_benchmarks_evolve_prose_holds_for_the_committed_csv():
+    import numpy as np
+
+    df = pd.read_csv(FULL / "benchmarks" / "evolve_work_precision.csv")
+    tol = df[(df.sweep == "tolerance") & ~df.reference.astype(bool)]
+    ros2 = tol[tol.scheme == "ros2"].set_index("tol")
+    ros34 = tol[tol.scheme == "ros34pw2"].set_index("tol")
+    # ROS2: shape error proportional to tol (within 10 %), steps as tol^(-1/2)
+    ratio = ros2.shape_error / ros2.index
+    assert ratio.max() / ratio.min() < 1.1
+    slope = np.polyfit(np.log(ros2.index), np.log(ros2.steps), 1)[0]
+    assert -0.55 < slope < -0.45, slope
+    # ROS34PW2: ROS2's U error in over ten times fewer steps and several times less time
+    # for tol <= 1e-6; smaller area drift at every tolerance, larger volume drift for
+    # tol <= 1e-5; the step count stops falling with the tolerance at tol >= 1e-5
+    for t in ros34.index[ros34.index <= 1e-6]:
+        assert ros34.velocity_error[t] <= 1.1 * ros2.velocity_error[t]
+        assert ros2.steps[t] > 10 * ros34.steps[t]
+        assert ros2.seconds[t] > 3 * ros34.seconds[t]
+    assert (ros34.area_drift < ros2.area_drift.reindex(ros34.index)).all()
+    small = ros34.index[ros34.index <= 1e-5]
+    assert (ros34.volume_drift[small] > ros2.volume_drift[small]).all()
+    loose = ros34[ros34.index >= 1e-5].sort_index()
+    assert not loose.steps.is_monotonic_decreasing
+    text = benchmarks_text()
+    assert "in over ten times fewer steps and several times less time for tol <= 1e-6" in text
+    assert "At tol >= 1e-5 its step count no longer falls" in text
