@@ -245,3 +245,43 @@ def test_benchmarks_evolve_prose_holds_for_the_committed_csv():
     text = benchmarks_text()
     assert "in over ten times fewer steps and several times less time for tol <= 1e-6" in text
     assert "At tol >= 1e-5 its step count no longer falls" in text
+
+
+# Numbers of BENCHMARKS.md sections 1-5 that are settings, not results: case parameters,
+# solver settings, the benchmarks' targets, counts of pieces of a scheme's step
+BENCHMARK_SETTINGS = {
+    "0", "1", "2", "3", "4", "5", "7", "8", "10", "16", "20",  # counts, orders, repeats, min
+    "0.97", "300", "490", "200", "0.05",  # cases (Delta, Bo), aspect ratio, T of 4a
+    "1e-5", "1e-6", "1e-10", "1e-12", "2,000", "352", "1056",  # tolerances, targets, sizes
+    "1.0e-17",  # the floor at which a drag error is printed
+}
+
+
+def test_benchmarks_prose_quotes_only_settings_and_checked_numbers():
+    """Outside its include blocks and code spans, sections 1-5 of BENCHMARKS.md quote a
+    number only if it is a setting (BENCHMARK_SETTINGS) or one that a test above checks
+    against its file: a new measured number needs its own check."""
+    from tether.analysis.markdown import INCLUDE
+
+    table = pd.read_csv(FULL / "tables" / "stationary.csv")
+    runtime = pd.read_csv(ROOT / "benchmarks" / "records" / "runtime.csv")
+    fig1 = pd.read_csv(ROOT / "benchmarks" / "records" / "evolve_fig1.tsv", sep="\t")
+    rest = pd.read_csv(ROOT / "benchmarks" / "records" / "evolve_fig1_rest.tsv", sep="\t")
+    clone = dict(line.split() for line in
+                 (ROOT / "benchmarks" / "records" / "fresh_clone.txt").read_text().splitlines()
+                 if line and not line.startswith(("#", " ", "(")))
+    checked = {str(len(table)), f"{table.delta.min():g}", f"{table.delta.max():g}",
+               f"{runtime.cpu_seconds.sum():.0f}", f"{fig1.s.iloc[0]:.0f}",
+               f"{fig1.cpu_time.iloc[0]:.0f}", f"{rest.s.iloc[0]:,.0f}",
+               f"{rest.cpu_time.iloc[0]:,.0f}", clone["snakemake_jobs"],
+               clone["pip_install_seconds"], f"{int(clone['snakemake_cores_2_seconds']):,}",
+               *(f"{v:.1e}" for v in (table.area_rel_error.abs().max(),
+                                      table.volume_rel_error.abs().max(),
+                                      table.force_balance_error.abs().max(),
+                                      table.force_balance_error.abs().median()))}
+    text = (ROOT / "BENCHMARKS.md").read_text()
+    prose = re.sub(r"`[^`]*`", "", INCLUDE.sub("", text[:text.index("## 6. ")]))
+    numbers = {m.group(0) for m in
+               re.finditer(r"(?<![\w.])\d[\d,]*(?:\.\d+)?(?:e[-+]?\d+)?(?!\w)", prose)}
+    numbers = {n.rstrip(",") for n in numbers}
+    assert numbers - BENCHMARK_SETTINGS - checked == set()
