@@ -1,12 +1,12 @@
 """The drainage law's pieces (tether.dynamics.drainage) against exact values: the pressure
 of a uniform normal traction, the volume beyond a plane, the Poiseuille conductance of
 tubes, and the uniform interior pressure of a stationary state."""
+import pickle
 import numpy as np
 import pytest
 
 from tether.dynamics import drainage
 from tether.steady import shape_equation as se
-from tether.steady.continuation import continuation
 from tether.surface.membrane import traction_jump
 from tether.surface.shapes import sphere
 
@@ -55,8 +55,8 @@ def test_conductance_of_a_uniform_and_of_a_conical_tube():
 
 
 @pytest.fixture(scope="module")
-def pear():
-    return continuation(0.93, 100.0)[0]
+def pear(pear_continuation):
+    return pickle.loads(pear_continuation)[0]
 
 
 def test_the_interior_pressure_of_a_stationary_state_is_uniform(pear):

@@ -1,5 +1,6 @@
 """Linear stability on the collocation panels (tether.dynamics.stability): a stable
 spectrum that converges with the mesh and predicts the relaxation of the time stepper."""
+import pickle
 import numpy as np
 import pytest
 
@@ -10,8 +11,8 @@ from tether.steady.continuation import continuation
 
 
 @pytest.fixture(scope="module")
-def pear():
-    state, _ = continuation(0.93, 100.0)
+def pear(pear_continuation):
+    state, _ = pickle.loads(pear_continuation)
     return state
 
 

@@ -1,6 +1,7 @@
 """The step equations of the panel stepper (tether.dynamics.step, .condensed, .equations):
 the condensed solve, the stationary state as a fixed point of every step, the exact
 Jacobian against differences, Newton."""
+import pickle
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -10,13 +11,12 @@ from tether.dynamics import equations as eq
 from tether.dynamics import handover, step
 from tether.dynamics.condensed import CondensedJacobian
 from tether.steady.collocation import collocation_jacobian
-from tether.steady.continuation import continuation
 from tether.steady.state import state_scale
 
 
 @pytest.fixture(scope="module")
-def steady100():
-    state, _ = continuation(0.93, 100.0)
+def steady100(pear_continuation):
+    state, _ = pickle.loads(pear_continuation)
     return state
 
 

@@ -1,5 +1,6 @@
 """The panel stepper (tether.dynamics.stepper): temporal order, conservation, the Bo = 0
 relaxation, a stationary state kept, agreement with the Fourier-grid stepper."""
+import pickle
 from dataclasses import replace
 
 import numpy as np
@@ -63,9 +64,8 @@ def test_without_gravity_the_bending_energy_decreases():
     assert abs(d["centroid_velocity"]) < 1e-5 * abs(d["velocity"])
 
 
-def test_a_stationary_state_stays_and_is_detected():
-    from tether.steady.continuation import continuation
-    state, _ = continuation(0.93, 100.0)
+def test_a_stationary_state_stays_and_is_detected(pear_continuation):
+    state, _ = pickle.loads(pear_continuation)
     ps = PanelStepper(0.93, 100.0, *handover.from_steady_state(state),
                       settings=PanelSettings(dt0=1.0))
     for _ in range(4):

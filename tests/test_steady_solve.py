@@ -3,6 +3,7 @@
 Fast tests (~20 s on one core) use states at Bo <= 100; the mesh-convergence study at the
 tethered state (Delta, Bo) = (0.93, 304) is marked slow (~25 s).
 """
+import pickle
 import subprocess
 import sys
 from dataclasses import replace
@@ -33,9 +34,9 @@ def helfrich():
 
 
 @pytest.fixture(scope="module")
-def bo100():
-    """(0.93, 100) by continuation from Bo = 0 (~4.5 s)."""
-    return cont.continuation(0.93, 100.0)
+def bo100(pear_continuation):
+    """(0.93, 100) by continuation from Bo = 0 (the suite's shared copy)."""
+    return pickle.loads(pear_continuation)
 
 
 # ------------------------------------------------------------------ (a) sphere limit

@@ -5,6 +5,7 @@ record of ``tether steady --path-mesh-tol``.
 Fast tests use states at Bo <= 110 (no tether); the tethered ones (Delta = 0.93 up to
 Bo = 400, ~1 min) are marked slow.
 """
+import pickle
 import subprocess
 import sys
 from dataclasses import replace
@@ -25,9 +26,9 @@ THIN = dict(uniform_pressure=True, reuse_factorisation=True, frozen_homotopy=Tru
 
 
 @pytest.fixture(scope="module")
-def pear():
-    """(0.93, 100) and the state before it on the path (~5 s)."""
-    st, _ = cont.continuation(0.93, 100.0)
+def pear(pear_continuation):
+    """(0.93, 100) and the state before it on the path (the suite's shared copy)."""
+    st, _ = pickle.loads(pear_continuation)
     return st, st.info["previous"]
 
 
