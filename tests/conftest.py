@@ -1,12 +1,14 @@
 """Shared fixtures and the suite's scheduling.  Helper functions live in helpers.py.
 
-The suite runs on every core (pytest-xdist, ``-n auto`` in pyproject.toml): each worker,
+The suite runs on every core (pytest-xdist, ``-n auto --dist loadfile`` in pyproject.toml:
+each test file on one worker, so that its module fixtures are computed once): each worker,
 and every command it starts, uses one BLAS and one numba thread (two workers with two
 threads each on two cores spin against each other).  Numba kernels are cached on disk
 (cache=True): on a fresh checkout the controller compiles them once, before the workers
 start, instead of every worker and every workflow job compiling them at the same time.
-The longest tests are scheduled first, the reduced workflow run (tests/test_pipeline.py)
-before all, so that the other worker fills the time it leaves free.
+The longest files are scheduled first, the reduced workflow run (tests/test_pipeline.py)
+before all, so that the other worker fills the time it leaves free; the pear that six files
+start from is computed once for all workers (``pear_continuation``).
 """
 import fcntl
 import os
@@ -26,8 +28,9 @@ import pytest
 
 # files whose tests take the longest (measured with --durations: BENCHMARKS.md,
 # "The test suite"), longest first; every other test keeps its place after them
-LONGEST_FIRST = ("test_pipeline.py", "test_evolve_run.py", "test_cli_faults.py",
-                 "test_steady_solve.py", "test_workflow.py")
+LONGEST_FIRST = ("test_pipeline.py", "test_cli_faults.py", "test_evolve_run.py",
+                 "test_steady_solve.py", "test_steady_thin.py", "test_dynamics_stability.py",
+                 "test_dynamics_stepper.py", "test_analysis_infer.py", "test_workflow.py")
 
 
 def _numba_cache_is_cold():

@@ -32,7 +32,7 @@ from tether.digests import run_digests
 from workflow_helpers import (ROOT, incomplete_outputs, snakemake, stale_temporaries,
                               workflow_copy)
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("reduced_run")]
+pytestmark = pytest.mark.slow
 
 CI = yaml.safe_load((ROOT / "config" / "ci.yaml").read_text())
 RUN = Path("data") / CI["run"]
