@@ -18,7 +18,6 @@ history, per window of time, the steps taken, their median, the largest N and th
 spectral tail (what limits the steps where).
 """
 import argparse
-import json
 import os
 import resource
 import subprocess
@@ -30,7 +29,7 @@ import h5py
 import numpy as np
 
 from tether import code_version
-from tether.atomic import atomic_output
+from tether.atomic import write_json_and_markdown
 
 SNAPSHOTS = "0.0,0.004,0.016,0.04,0.1,0.2,0.4,0.7,1.0"
 CASE = ["--delta", "0.97", "--bo", "490", "--initial", "prolate", "--t-end", "1",
@@ -133,11 +132,7 @@ def main(argv=None):
         rows.append(row)
     res = dict(version=code_version(), case=" ".join(CASE), load_average_before=load_before,
                load_average_after=list(os.getloadavg()), cores=os.cpu_count(), runs=rows)
-    with atomic_output(args.out) as tmp, open(tmp, "w") as f:
-        json.dump(res, f, indent=1)
-    if args.md:
-        with atomic_output(args.md) as tmp, open(tmp, "w") as f:
-            f.write(markdown(res))
+    write_json_and_markdown(res, args.out, args.md, markdown)
     return 0
 
 

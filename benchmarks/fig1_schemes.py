@@ -15,7 +15,6 @@ area and volume drifts, and the run's max div_s u; the summary gives the ratio o
 medians and the differences of U(1) between the schemes.
 """
 import argparse
-import json
 import os
 import resource
 import subprocess
@@ -28,7 +27,7 @@ import numpy as np
 
 from tether import code_version
 from tether.analysis.markdown import markdown_table
-from tether.atomic import atomic_output
+from tether.atomic import write_json_and_markdown
 from tether.threads import environment
 
 CASE = ["--delta", "0.97", "--bo", "490", "--initial", "prolate", "--t-end", "1",
@@ -144,11 +143,7 @@ def main(argv=None):
                case=" ".join(CASE), load_average_before=load_before,
                load_average_after=list(os.getloadavg()), cores=os.cpu_count(), runs=rows,
                summary=summary(rows))
-    with atomic_output(args.out) as tmp, open(tmp, "w") as f:
-        json.dump(res, f, indent=1)
-    if args.md:
-        with atomic_output(args.md) as tmp, open(tmp, "w") as f:
-            f.write(markdown(res))
+    write_json_and_markdown(res, args.out, args.md, markdown)
     return 0
 
 

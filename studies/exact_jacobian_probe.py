@@ -37,7 +37,6 @@ Measured and written to OUT.json (a line per item on stderr):
 One core, about 5 minutes at N = 352.
 """
 import argparse
-import json
 import sys
 import time
 
@@ -46,7 +45,7 @@ import scipy.linalg
 import scipy.sparse.linalg as spla
 
 from tether import code_version, threads
-from tether.atomic import atomic_output
+from tether.atomic import write_json_and_markdown
 from tether.evolve.files import read_record
 from tether.evolve.frame import Frame
 from tether.evolve.mechanics import grid_velocity, kernel_derivative
@@ -259,8 +258,7 @@ def main(argv=None):
             f"{n['normal_residual']:.1e}" for n in row["newton"])
             + f" ({row['newton'][-1]['evaluations']} velocity solves, {row['seconds']:.0f} s)")
     out["wall_seconds"] = time.perf_counter() - t_start
-    with atomic_output(a.out) as tmp, open(tmp, "w") as f:
-        json.dump(out, f, indent=1)
+    write_json_and_markdown(out, a.out)
     return 0
 
 

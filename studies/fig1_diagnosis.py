@@ -19,7 +19,6 @@ All numbers go to OUT.json; a one-line summary per item to stderr.  One core; ~5
 (item 2 at N = 1760 dominates).
 """
 import argparse
-import json
 import sys
 import time
 
@@ -32,7 +31,7 @@ from tether.steady.mesh import adapted_breaks
 from tether.steady.problem import rigid_traction_at_nodes
 from tether.steady.solve import solve_state
 from tether.steady.state import ConvergenceError, SteadySettings, SteadyState
-from tether.atomic import atomic_output
+from tether.atomic import write_json_and_markdown
 from tether.steady.collocation import Layout, Mesh, integration_matrix
 from tether.evolve.files import read_record
 from tether.evolve.frame import Frame
@@ -247,8 +246,7 @@ def main(argv=None):
                                             "tether_radius")})
         log(f"  over {dt:.3g}: " + ", ".join(f"d{k}/dt = {v:+.3g}"
                                             for k, v in res["continued"]["rates"].items()))
-    with atomic_output(args.out) as tmp, open(tmp, "w") as f:
-        json.dump(res, f, indent=1)
+    write_json_and_markdown(res, args.out)
     return 0
 
 

@@ -22,7 +22,7 @@ import h5py
 import numpy as np
 
 from tether import code_version, threads
-from tether.atomic import atomic_output
+from tether.atomic import write_json_and_markdown
 from tether.evolve import spectral
 from tether.evolve.frame import Frame
 from tether.evolve.scheme import SCHEMES
@@ -77,8 +77,7 @@ def main(argv=None):
                           for m in row["modes"]), file=sys.stderr, flush=True)
     res = dict(version=code_version(), source=str(a.evolve), lam_min=LAM_MIN,
                gamma={name: s.gamma for name, s in SCHEMES.items()}, snapshots=out)
-    with atomic_output(a.out) as tmp, open(tmp, "w") as f:
-        json.dump(res, f, indent=1)
+    write_json_and_markdown(res, a.out)
     return 0
 
 

@@ -34,7 +34,7 @@ import numpy as np
 
 from tether import code_version, threads
 from tether.analysis.measure import measure, profile_from_state
-from tether.atomic import atomic_output
+from tether.atomic import atomic_output, write_json_and_markdown
 from tether.evolve import spectral
 from tether.evolve import stability as sb
 from tether.evolve.frame import PRESSURE_GAUGES, Frame
@@ -256,11 +256,7 @@ def main(argv=None):
                                  lambda: pear_relaxation(pear, gauge, order)))
     res = dict(version=code_version(), gauges=list(GAUGES), trajectory=traj, states=rows,
                pear=relax)
-    with atomic_output(out) as tmp, open(tmp, "w") as f:
-        json.dump(res, f, indent=1)
-    if a.md:
-        with atomic_output(a.md) as tmp, open(tmp, "w") as f:
-            f.write(markdown(res))
+    write_json_and_markdown(res, out, a.md, markdown)
     return 0
 
 

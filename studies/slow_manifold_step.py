@@ -30,14 +30,13 @@ adds ~1 minute at N = 352).
 import argparse
 import copy
 import dataclasses
-import json
 import sys
 import time
 
 import numpy as np
 
 from tether import code_version, threads
-from tether.atomic import atomic_output
+from tether.atomic import write_json_and_markdown
 from tether.evolve.files import read_record
 from tether.evolve.frame import Frame
 from tether.evolve.mechanics import grid_velocity, kernel_derivative
@@ -188,8 +187,7 @@ def main(argv=None):
             f"{max(r['relative_difference'] for r in kd['difference_check']):.1e}")
         log(f"[4] five steps with K: {kd['five_steps']['guard_rejections']} guard rejections")
     out["wall_seconds"] = time.perf_counter() - t_start
-    with atomic_output(a.out) as tmp, open(tmp, "w") as f:
-        json.dump(out, f, indent=1)
+    write_json_and_markdown(out, a.out)
     return 0
 
 

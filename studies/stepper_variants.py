@@ -34,7 +34,7 @@ import h5py
 import numpy as np
 
 from tether import code_version, threads
-from tether.atomic import atomic_output
+from tether.atomic import write_json_and_markdown
 from tether.evolve.settings import EvolveError, EvolveSettings, EvolveState
 from tether.evolve.stepper import Evolver
 
@@ -104,8 +104,7 @@ def main(argv=None):
                       + (f"  stopped: {row['error'][:80]}" if row["error"] else ""),
                       file=sys.stderr, flush=True)
     res = dict(version=code_version(), source=str(a.evolve), windows=windows, runs=rows)
-    with atomic_output(a.out) as tmp, open(tmp, "w") as f:
-        json.dump(res, f, indent=1)
+    write_json_and_markdown(res, a.out)
     return 0
 
 

@@ -1,9 +1,10 @@
 """Atomic output: a failed write leaves neither a half file nor a temporary behind."""
+import json
 import os
 
 import pytest
 
-from tether.atomic import atomic_output
+from tether.atomic import atomic_output, writability_problem, write_json_and_markdown
 
 
 def test_success_replaces_and_failure_leaves_the_old_file(tmp_path):
@@ -41,3 +42,32 @@ def test_a_killed_writers_temporary_is_removed_by_the_next_writer(tmp_path):
         tmp.write_text("next")
     assert out.read_text() == "next"
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["state.h5", live.name])
+
+
+def test_writability_problem_walks_up_to_the_nearest_existing_directory(tmp_path):
+    assert writability_problem(tmp_path / "a" / "b") is None      # made later by the writer
+    assert list(tmp_path.iterdir()) == []                         # the probe is gone
+    (tmp_path / "file").write_text("x")
+    assert writability_problem(tmp_path / "file" / "b") == f"{tmp_path / 'file'} is not a directory"
+    (tmp_path / "dangling").symlink_to(tmp_path / "nowhere")
+    assert writability_problem(tmp_path / "dangling" / "b").endswith("dangling is not a directory")
+    locked = tmp_path / "locked"
+    locked.symlink_to("/sys/kernel")          # nobody, root included, can create a file there
+    assert writability_problem(locked / "b").startswith(f"cannot create a file in {locked} (")
+
+
+def test_write_json_and_markdown(tmp_path):
+    res = {"runs": [{"U": -92.5, "steps": 3}], "name": "x"}
+    page = "| U |\n|---|\n| -92.5 |\n"
+    write_json_and_markdown(res, tmp_path / "r.json", tmp_path / "md" / "r.md", lambda r: page)
+    assert (tmp_path / "r.json").read_text() == json.dumps(res, indent=1)
+    assert (tmp_path / "md" / "r.md").read_text() == page
+    write_json_and_markdown({"a": 1}, tmp_path / "only.json")        # no page asked for
+    assert json.loads((tmp_path / "only.json").read_text()) == {"a": 1}
+    # a page that fails to render leaves no page (and no temporary) behind
+    def broken(r):
+        raise KeyError("U")
+    with pytest.raises(KeyError):
+        write_json_and_markdown(res, tmp_path / "b.json", tmp_path / "b.md", broken)
+    assert not (tmp_path / "b.md").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b.json", "md", "only.json", "r.json"]

@@ -90,12 +90,38 @@ def _untransformed_step(scheme, W, f, x, h):
     return x + b @ k, (b - bh) @ k
 
 
-def test_ros34pw2_transformed_step_is_the_tableau():
+@pytest.mark.parametrize("scheme", [ROS2, ROS34PW2], ids=lambda s: s.name)
+def test_transformed_step_is_the_tableau(scheme):
     for W, h in ((-2.0, 0.1), (0.0, 0.05), (-50.0, 0.3), (3.0, 0.01)):
-        x1, e = _w_step(ROS34PW2, W, lambda y: -y * y, 1.0, h)
-        x1_ref, e_ref = _untransformed_step(ROS34PW2, W, lambda y: -y * y, 1.0, h)
+        x1, e = _w_step(scheme, W, lambda y: -y * y, 1.0, h)
+        x1_ref, e_ref = _untransformed_step(scheme, W, lambda y: -y * y, 1.0, h)
         assert x1 == pytest.approx(x1_ref, rel=1e-13)
         assert e == pytest.approx(e_ref, rel=1e-10, abs=1e-16)
+
+
+def _verwer_ros2_step(W, f, x, h):
+    """ROS2 as Verwer et al. (1999) write it (module docstring of tether.evolve.scheme)."""
+    g = 1.0 + 1.0 / np.sqrt(2.0)
+    k1 = f(x) / (1.0 - g * h * W)
+    k2 = (f(x + h * k1) - 2.0 * k1) / (1.0 - g * h * W)
+    return x + 0.5 * h * (3.0 * k1 + k2), 0.5 * h * (k1 + k2)
+
+
+def test_ros2_tableau_is_verwers_ros2():
+    assert ROS2.stages == 2 and ROS2.estimate_order == 2
+    for W, h in ((-2.0, 0.1), (0.0, 0.05), (-50.0, 0.3), (3.0, 0.01)):
+        x1, e = _w_step(ROS2, W, lambda y: -y * y, 1.0, h)
+        x1_ref, e_ref = _verwer_ros2_step(W, lambda y: -y * y, 1.0, h)
+        assert x1 == pytest.approx(x1_ref, rel=1e-14)
+        assert e == pytest.approx(e_ref, rel=1e-12, abs=1e-17)
+
+
+def test_controller_policy_of_the_schemes():
+    # ROS2 steps as it always did; ROS34PW2 holds the step after a reject, watches the
+    # trend of the tail and reflects W's positive modes every 10 steps
+    assert (ROS2.hold_after_reject, ROS2.trend_steps, ROS2.deflate_every) == (False, 0, 0)
+    assert (ROS34PW2.hold_after_reject, ROS34PW2.trend_steps,
+            ROS34PW2.deflate_every) == (True, 10, 10)
 
 
 def test_ros34pw2_is_stiffly_accurate_and_l_stable():

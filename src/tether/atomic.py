@@ -3,7 +3,12 @@ workflow resuming after a crash) never sees half a file.
 
 A writer killed by a signal that cannot be caught (SIGKILL, an out-of-memory kill) leaves
 its temporary behind; the next writer of the same file removes the temporaries of writers
-that are no longer running."""
+that are no longer running.
+
+:func:`write_json_and_markdown` writes a report (a result and its Markdown page) so;
+:func:`writability_problem` checks before a long computation that its output can be
+created at all."""
+import json
 import os
 from contextlib import contextmanager
 from pathlib import Path
@@ -45,3 +50,34 @@ def atomic_output(path):
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def writability_problem(directory):
+    """Why no file can be created in ``directory`` (or, where it does not exist yet, in the
+    nearest directory above it that exists or is a link), else ``None``.  Creates nothing:
+    the probe file ``.tether-probe-<pid>`` is removed at once."""
+    parent = Path(directory)
+    while not parent.exists() and not parent.is_symlink() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        return f"{parent} is not a directory"
+    probe = parent / f".tether-probe-{os.getpid()}"
+    try:
+        fd = os.open(probe, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600)
+    except OSError as exc:
+        return f"cannot create a file in {parent} ({exc.strerror})"
+    os.close(fd)
+    os.unlink(probe)
+    return None
+
+
+def write_json_and_markdown(result, json_path, md_path=None, markdown=None):
+    """Write ``result`` as JSON (indent 1) to ``json_path`` and, given ``md_path``, the page
+    ``markdown(result)`` to ``md_path``, each atomically (the JSON first)."""
+    text = json.dumps(result, indent=1)
+    with atomic_output(json_path) as tmp:
+        Path(tmp).write_text(text)
+    if md_path:
+        page = markdown(result)
+        with atomic_output(md_path) as tmp:
+            Path(tmp).write_text(page)

@@ -7,6 +7,9 @@ half-way, a file truncated by hand) or have been written by another version of i
 :func:`file_problem` says which, in a few words, or returns ``None``: it opens the file,
 compares its ``format`` attribute, looks for what the writer always writes and reads those
 attributes and every dataset (a damaged block fails there).
+
+Both discretisations' run files (:mod:`tether.evolve.files`, :mod:`tether.dynamics.files`)
+open with the same part, written by :func:`write_run_attrs_history_snapshots`.
 """
 import hashlib
 
@@ -79,3 +82,28 @@ def content_digest(path, skip_attrs=(), skip_datasets=()):
                 h.update(f"{name}:{data.dtype}:{data.shape}".encode())
                 h.update(np.ascontiguousarray(data).tobytes())
     return h.hexdigest()
+
+
+def write_run_attrs_history_snapshots(f, attrs, record, snapshot_digits, snapshot_attrs,
+                                      snapshot_datasets):
+    """Write a run's part that both discretisations share into the open file ``f``: the
+    attributes ``attrs``, the group ``history`` (a float dataset per column of
+    ``record.history``) and the group ``snapshots`` (attributes ``times`` and ``next``,
+    one group per snapshot named by its index with ``snapshot_digits`` digits, holding
+    the snapshot's ``time`` and ``snapshot_attrs`` as attributes and ``snapshot_datasets``
+    as datasets)."""
+    for k, v in attrs.items():
+        f.attrs[k] = v
+    h = f.create_group("history")
+    for k, v in record.history.items():
+        h.create_dataset(k, data=np.asarray(v, dtype=float))
+    sg = f.create_group("snapshots")
+    sg.attrs["times"] = np.asarray(record.snapshot_times, dtype=float)
+    sg.attrs["next"] = record.next_snapshot
+    for i, snap in enumerate(record.snapshots):
+        g = sg.create_group(f"{i:0{snapshot_digits}d}")
+        g.attrs["time"] = snap["time"]
+        for k in snapshot_attrs:
+            g.attrs[k] = snap[k]
+        for k in snapshot_datasets:
+            g.create_dataset(k, data=snap[k])

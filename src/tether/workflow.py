@@ -20,6 +20,7 @@ from pathlib import Path
 import jsonschema
 import yaml
 
+from .atomic import writability_problem
 from .scene import check_case as scene_check_case
 
 DEFAULT_CONFIG = "config/config.yaml"
@@ -143,18 +144,9 @@ def check_run_directory(run_dir, key="config['run']"):
             "another run name or make it writable)")
     if run_dir.exists() and not run_dir.is_dir():
         raise ConfigError(f"{what}; {run_dir} is not a directory")
-    parent = run_dir
-    while not parent.exists() and not parent.is_symlink() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir():
-        raise ConfigError(f"{what}; {parent} is not a directory")
-    probe = parent / f".tether-probe-{os.getpid()}"
-    try:
-        fd = os.open(probe, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600)
-    except OSError as exc:
-        raise ConfigError(f"{what}; cannot create a file in {parent} ({exc.strerror})")
-    os.close(fd)
-    os.unlink(probe)
+    problem = writability_problem(run_dir)
+    if problem:
+        raise ConfigError(f"{what}; {problem}")
 
 
 #: suffix of a cached output set aside, by the start of its problem's description

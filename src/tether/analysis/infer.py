@@ -517,57 +517,78 @@ def infer_radius(inputs, states, fit_entry, friction, route="both", level=LEVEL)
     check_inputs(inputs)
     fam = Family(states)
     out = dict(route=route, level=level, length=tether_length(inputs))
-    outside = None
-    try:
-        out["r0"] = resolve_r0(inputs, fam)
-    except OutsideFamily as exc:
-        if route != "eq9":
-            raise
-        outside, out["r0"] = exc, None
-    if out["r0"] is not None:
-        m = Measurement(out["r0"], inputs["daughter_radius"], out["length"],
-                        inputs["velocity"], inputs["kappa"], inputs["eta"])
-        g = m.groups()
-        out["groups"] = dict(daughter_radius=g[0], length=g[1], velocity=g[2])
-        out["velocity_unit"] = velocity_unit(inputs["kappa"], inputs["eta"], out["r0"])
-        out["time_unit"] = time_unit(inputs["kappa"], inputs["eta"], out["r0"])
-        if outside is None and not fam.inside(*g)[0]:
-            outside = outside_family(fam, *g)
-    if outside is not None and route != "eq9":
-        raise outside
+    scaled, outside = scaled_measurement(inputs, fam, route == "eq9")
+    out.update(scaled)
     out["outside_family"] = str(outside) if outside is not None else None
-    given = {k: v for k, v in inputs.items() if v is not None}
     if route in ("both", "eq9"):
-        lam = fit_entry["value"]
-        lo, hi = scatter_interval(friction, level)
-        out["eq9"] = dict(
-            lam=lam, lam_low=fit_entry["ci_low"], lam_high=fit_entry["ci_high"],
-            n_states=fit_entry["n"], radius=eq9_si(inputs, lam),
-            bootstrap=(eq9_si(inputs, fit_entry["ci_high"]), eq9_si(inputs, fit_entry["ci_low"])),
-            scatter_lam=(lo, hi), scatter=(eq9_si(inputs, hi), eq9_si(inputs, lo)),
-            sensitivity=log_sensitivity(lambda **kw: eq9_si(kw, lam), given, list(given)))
+        out["eq9"] = eq9_result(inputs, fit_entry, friction, level)
     if route in ("both", "family"):
-        factor, n_cal = error_factor(states, level)
-        r0, est = family_si(inputs, fam, factor)
-
-        def radius(**kw):
-            r0_, e = family_si(kw, fam)
-            return e.radius * r0_
-
-        try:
-            sens = log_sensitivity(radius, given, list(given))
-        except OutsideFamily:   # a measurement on the hull's edge
-            sens = {k: float("nan") for k in given}
-        out["family"] = dict(
-            radius=est.radius * r0, low=est.low * r0, high=est.high * r0,
-            radius_linear=est.radius_linear * r0, factor=factor, calibration_states=n_cal,
-            n_states=len(states), delta=est.delta, bo=est.bo,
-            density_difference=density_difference(est.bo, r0, inputs["kappa"]),
-            daughter_radius=est.daughter_radius_family,
-            daughter_radius_mismatch=(out["groups"]["daughter_radius"]
-                                      / est.daughter_radius_family - 1.0),
-            mother_radius=est.mother_radius_family, sensitivity=sens)
+        out["family"] = family_result(inputs, states, fam, level,
+                                      out["groups"]["daughter_radius"])
     return out
+
+
+def scaled_measurement(inputs, fam, allow_outside=False):
+    """({r0, and with r0 the dimensionless groups, velocity_unit, time_unit}, why the
+    measurement lies outside the family ``fam`` or None).  Without ``allow_outside`` a
+    measurement outside raises :class:`OutsideFamily`, as does an r0 that cannot be
+    resolved (then r0 is None when it is allowed)."""
+    try:
+        r0 = resolve_r0(inputs, fam)
+    except OutsideFamily as exc:
+        if not allow_outside:
+            raise
+        return dict(r0=None), exc
+    m = Measurement(r0, inputs["daughter_radius"], tether_length(inputs),
+                    inputs["velocity"], inputs["kappa"], inputs["eta"])
+    g = m.groups()
+    out = dict(r0=r0, groups=dict(daughter_radius=g[0], length=g[1], velocity=g[2]),
+               velocity_unit=velocity_unit(inputs["kappa"], inputs["eta"], r0),
+               time_unit=time_unit(inputs["kappa"], inputs["eta"], r0))
+    outside = None if fam.inside(*g)[0] else outside_family(fam, *g)
+    if outside is not None and not allow_outside:
+        raise outside
+    return out, outside
+
+
+def eq9_result(inputs, fit_entry, friction, level=LEVEL):
+    """Eq. (9)'s radius with lambda's bootstrap and the states' scatter intervals, and its
+    sensitivity to each input given (SI)."""
+    given = {k: v for k, v in inputs.items() if v is not None}
+    lam = fit_entry["value"]
+    lo, hi = scatter_interval(friction, level)
+    return dict(
+        lam=lam, lam_low=fit_entry["ci_low"], lam_high=fit_entry["ci_high"],
+        n_states=fit_entry["n"], radius=eq9_si(inputs, lam),
+        bootstrap=(eq9_si(inputs, fit_entry["ci_high"]), eq9_si(inputs, fit_entry["ci_low"])),
+        scatter_lam=(lo, hi), scatter=(eq9_si(inputs, hi), eq9_si(inputs, lo)),
+        sensitivity=log_sensitivity(lambda **kw: eq9_si(kw, lam), given, list(given)))
+
+
+def family_result(inputs, states, fam, level, daughter_radius_group):
+    """The family route's radius with its calibrated interval, the family state it
+    matches, and its sensitivity to each input given (SI); ``daughter_radius_group``:
+    the measured R2 / R0."""
+    given = {k: v for k, v in inputs.items() if v is not None}
+    factor, n_cal = error_factor(states, level)
+    r0, est = family_si(inputs, fam, factor)
+
+    def radius(**kw):
+        r0_, e = family_si(kw, fam)
+        return e.radius * r0_
+
+    try:
+        sens = log_sensitivity(radius, given, list(given))
+    except OutsideFamily:   # a measurement on the hull's edge
+        sens = {k: float("nan") for k in given}
+    return dict(
+        radius=est.radius * r0, low=est.low * r0, high=est.high * r0,
+        radius_linear=est.radius_linear * r0, factor=factor, calibration_states=n_cal,
+        n_states=len(states), delta=est.delta, bo=est.bo,
+        density_difference=density_difference(est.bo, r0, inputs["kappa"]),
+        daughter_radius=est.daughter_radius_family,
+        daughter_radius_mismatch=daughter_radius_group / est.daughter_radius_family - 1.0,
+        mother_radius=est.mother_radius_family, sensitivity=sens)
 
 
 # ------------------------------------------------------------------ leave-one-out
@@ -604,61 +625,90 @@ def leave_one_out(table, fit_result, n_boot=2000, seed=1, level=LEVEL, r2_defini
     fit_states = fit.tether_states(table, min_aspect)
     n = len(states)
     rows = []
-
-    def add(i, method, interval, r, low=np.nan, high=np.nan):
-        s = states.iloc[i]
-        truth = s.tether_radius
-        inside = bool(np.isfinite(r))
-        covered = (bool(low <= truth <= high) if np.isfinite(low) and np.isfinite(high)
-                   else None)
-        rows.append(dict(delta=s.delta, bo=s.bo, aspect_ratio=s.aspect_ratio,
-                         method=method, interval=interval, inside=inside,
-                         tether_radius=truth, inferred=r,
-                         rel_error=(r / truth - 1.0) if inside else np.nan,
-                         low=low, high=high, covered=covered))
-
     for i in range(n):
         s = states.iloc[i]
         others = fit_states[~((fit_states.delta == s.delta) & (fit_states.bo == s.bo))]
-        f = fit.fit_lambda(others, fit.CHOSEN[0], daughter_col, n_boot=n_boot, seed=seed)
-        r = float(eq9_radius(s.daughter_radius, s.length, s.velocity, f["value"]))
-        lo, hi = eq9_interval(s.daughter_radius, s.length, s.velocity, f["ci_low"],
-                              f["ci_high"])
-        add(i, "eq9", "bootstrap", r, float(lo), float(hi))
-        fr = family_states(others, r2_definition).friction
-        slo, shi = scatter_interval(fr, level)
-        lo, hi = eq9_interval(s.daughter_radius, s.length, s.velocity, slo, shi)
-        add(i, "eq9", "scatter", r, float(lo), float(hi))
-        r_bo = float(eq9_radius(s.daughter_radius, s.length, (2.0 / 9.0) * s.bo, f["value"]))
-        lo, hi = eq9_interval(s.daughter_radius, s.length, (2.0 / 9.0) * s.bo, f["ci_low"],
-                              f["ci_high"])
-        add(i, "eq9_bo", "bootstrap", r_bo, float(lo), float(hi))
-
-        rest = states.drop(index=i).reset_index(drop=True)
-        try:
-            fam = Family(rest)
-        except (ValueError, QhullError):  # too few or collinear states: no estimate
-            add(i, "family", "calibrated", np.nan)
-            continue
-        if fam.inside(s.daughter_radius, s.length, s.velocity)[0]:
-            k, _ = error_factor(rest, level)
-            est = family_estimate(fam, k, s.daughter_radius, s.length, s.velocity)
-            add(i, "family", "calibrated", est.radius, est.low, est.high)
-        else:
-            add(i, "family", "calibrated", np.nan)
-
+        rows += loo_eq9_rows(s, others, daughter_col, r2_definition, n_boot, seed, level)
+        rows.append(loo_family_row(states, i, level))
     if alternatives:
-        for coords in COORDINATES:
-            for target in TARGETS:
-                for method in METHODS:
-                    route = (coords, target, method)
-                    if route == CHOSEN or (method == "nearest" and target == "radius"):
-                        continue
-                    r, _ = loo_radius(states, *route)
-                    for i in range(n):
-                        add(i, route_name(route), "none", r[i])
-
+        rows += loo_alternative_rows(states)
     df = pd.DataFrame(rows)
+    k_full, n_cal = error_factor(states, level)
+    meta = dict(level=level, n_states=n, r2_definition=r2_definition,
+                length_column=length_col, daughter_column=daughter_col,
+                chosen=dict(zip(("coordinates", "target", "method"), CHOSEN)),
+                error_factor=k_full, error_factor_states=n_cal, bootstrap=n_boot, seed=seed,
+                fit_min_aspect_ratio=min_aspect)
+    return df, dict(meta=meta, methods=loo_summary(df, level))
+
+
+def loo_row(s, method, interval, r, low=np.nan, high=np.nan):
+    """One row of :func:`leave_one_out`: the radius ``r`` (NaN: no answer) inferred for
+    the state ``s`` by ``method`` with the interval [low, high] of kind ``interval``."""
+    truth = s.tether_radius
+    inside = bool(np.isfinite(r))
+    covered = (bool(low <= truth <= high) if np.isfinite(low) and np.isfinite(high)
+               else None)
+    return dict(delta=s.delta, bo=s.bo, aspect_ratio=s.aspect_ratio,
+                method=method, interval=interval, inside=inside,
+                tether_radius=truth, inferred=r,
+                rel_error=(r / truth - 1.0) if inside else np.nan,
+                low=low, high=high, covered=covered)
+
+
+def loo_eq9_rows(s, others, daughter_col, r2_definition, n_boot, seed, level):
+    """Eq. (9)'s rows for the state ``s`` with lambda fitted to the states ``others``: with
+    the measured U and lambda's bootstrap or the states' scatter interval, and with
+    (2/9) Bo for U."""
+    f = fit.fit_lambda(others, fit.CHOSEN[0], daughter_col, n_boot=n_boot, seed=seed)
+    r = float(eq9_radius(s.daughter_radius, s.length, s.velocity, f["value"]))
+    lo, hi = eq9_interval(s.daughter_radius, s.length, s.velocity, f["ci_low"], f["ci_high"])
+    rows = [loo_row(s, "eq9", "bootstrap", r, float(lo), float(hi))]
+    fr = family_states(others, r2_definition).friction
+    slo, shi = scatter_interval(fr, level)
+    lo, hi = eq9_interval(s.daughter_radius, s.length, s.velocity, slo, shi)
+    rows.append(loo_row(s, "eq9", "scatter", r, float(lo), float(hi)))
+    r_bo = float(eq9_radius(s.daughter_radius, s.length, (2.0 / 9.0) * s.bo, f["value"]))
+    lo, hi = eq9_interval(s.daughter_radius, s.length, (2.0 / 9.0) * s.bo, f["ci_low"],
+                          f["ci_high"])
+    rows.append(loo_row(s, "eq9_bo", "bootstrap", r_bo, float(lo), float(hi)))
+    return rows
+
+
+def loo_family_row(states, i, level):
+    """The family route's row for state ``i`` of ``states``, from the family of the others
+    (no answer outside their hull, or with too few or collinear states)."""
+    s = states.iloc[i]
+    rest = states.drop(index=i).reset_index(drop=True)
+    try:
+        fam = Family(rest)
+    except (ValueError, QhullError):
+        return loo_row(s, "family", "calibrated", np.nan)
+    if not fam.inside(s.daughter_radius, s.length, s.velocity)[0]:
+        return loo_row(s, "family", "calibrated", np.nan)
+    k, _ = error_factor(rest, level)
+    est = family_estimate(fam, k, s.daughter_radius, s.length, s.velocity)
+    return loo_row(s, "family", "calibrated", est.radius, est.low, est.high)
+
+
+def loo_alternative_rows(states):
+    """The rows of the alternative routes (coordinates, target, method; no interval)."""
+    rows = []
+    for coords in COORDINATES:
+        for target in TARGETS:
+            for method in METHODS:
+                route = (coords, target, method)
+                if route == CHOSEN or (method == "nearest" and target == "radius"):
+                    continue
+                r, _ = loo_radius(states, *route)
+                rows += [loo_row(states.iloc[i], route_name(route), "none", r[i])
+                         for i in range(len(states))]
+    return rows
+
+
+def loo_summary(df, level=LEVEL):
+    """{method: summary} of the rows ``df`` of :func:`leave_one_out`, and Eq. (9)'s on the
+    states where the family answers (``eq9|bootstrap|family_states``)."""
     summary = {}
     for (method, interval), g in df.groupby(["method", "interval"], sort=False):
         key = method if interval in ("none", "calibrated") else f"{method}|{interval}"
@@ -673,13 +723,7 @@ def leave_one_out(table, fit_result, n_boot=2000, seed=1, level=LEVEL, r2_defini
     summary["eq9|bootstrap|family_states"] = _summary(
         common.rel_error, common.covered.fillna(False).astype(bool), common.low, common.high,
         common.tether_radius, level)
-    k_full, n_cal = error_factor(states, level)
-    meta = dict(level=level, n_states=n, r2_definition=r2_definition,
-                length_column=length_col, daughter_column=daughter_col,
-                chosen=dict(zip(("coordinates", "target", "method"), CHOSEN)),
-                error_factor=k_full, error_factor_states=n_cal, bootstrap=n_boot, seed=seed,
-                fit_min_aspect_ratio=min_aspect)
-    return df, dict(meta=meta, methods=summary)
+    return summary
 
 
 def route_name(route):

@@ -6,11 +6,11 @@ exit status 2, before anything is computed or written.
 """
 import argparse
 import math
-import os
 import sys
 from pathlib import Path
 
 from .. import scene
+from ..atomic import writability_problem
 
 
 class InputError(ValueError):
@@ -97,20 +97,9 @@ def check_output_path(option, path):
     what = f"{option} must be a file path in a writable directory"
     if path.is_dir():
         raise InputError(f"{what}; {path} is a directory")
-    parent = path.parent
-    while not parent.exists():
-        if parent == parent.parent:
-            break
-        parent = parent.parent
-    if not parent.is_dir():
-        raise InputError(f"{what}; {parent} is not a directory")
-    probe = parent / f".tether-probe-{os.getpid()}"
-    try:
-        fd = os.open(probe, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600)
-    except OSError as exc:
-        raise InputError(f"{what}; cannot create a file in {parent} ({exc.strerror})")
-    os.close(fd)
-    os.unlink(probe)
+    problem = writability_problem(path.parent)
+    if problem:
+        raise InputError(f"{what}; {problem}")
 
 
 def set_threads(threads):
@@ -124,6 +113,12 @@ def set_threads(threads):
     limit(threads, blas=not blas_set_by_environment())
 
 
+def end_time(t_end):
+    """``tether evolve --t-end`` as the run records it: infinite when not given (the run
+    goes on until stationary)."""
+    return float(t_end) if t_end is not None else float("inf")
+
+
 def exit_status_of_run(record, out, t_end):
     """0 when a written ``tether evolve`` run reached t_end (or, without one, a stationary
     shape); 4, with a line on stderr saying how to continue it, when a cap stopped it."""
@@ -134,3 +129,38 @@ def exit_status_of_run(record, out, t_end):
           f"{out} is written with complete = False (continue it with --resume)",
           file=sys.stderr)
     return 4
+
+
+def progress_printer(command, quiet):
+    """A ``progress(msg)`` that prints ``[command] msg`` on stderr, or nothing if ``quiet``."""
+    def progress(msg):
+        if not quiet:
+            print(f"[{command}] {msg}", file=sys.stderr, flush=True)
+    return progress
+
+
+def run_with_checkpoints(out, record, write, failure, advance):
+    """Run ``advance(checkpoint)``, a run loop of ``record`` that returns its stepper and
+    calls ``checkpoint(record, stepper)`` now and then; a checkpoint is written by
+    ``write(path, record, stepper, final=False)`` to ``OUT.partial``
+    (:func:`tether.evolve.resume.checkpoint_path`).  Returns the stepper, with the run
+    written to ``out`` (``final=True``) and the checkpoint removed; on an exception of type
+    ``failure``, a line on stderr, nothing written at ``out``, the last checkpoint kept,
+    ``None``."""
+    from ..evolve.resume import checkpoint_path
+
+    partial = checkpoint_path(out)
+
+    def checkpoint(rec, stepper):
+        write(partial, rec, stepper, final=False)
+
+    try:
+        stepper = advance(checkpoint)
+    except failure as exc:
+        print(f"tether evolve: no output written: {exc}. The last checkpoint (if any) is "
+              f"{partial}.", file=sys.stderr)
+        return None
+    write(out, record, stepper, final=True)
+    if partial.exists():
+        partial.unlink()
+    return stepper

@@ -27,13 +27,13 @@ and can be continued with --resume.
 """
 import argparse
 import math
-import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 
 from .common import InputError, add_case_arguments, add_threads_argument, \
-    check_output_path, exit_status_of_run, int_in, real_in, set_threads
+    check_output_path, end_time, exit_status_of_run, int_in, progress_printer, real_in, \
+    run_with_checkpoints, set_threads
 
 #: accepted ranges of the numerical options:
 #: --t-end in (0, 1e6]: times in eta R0^3 / kappa; the Fig. 1 run ends at t = 1, and 1e6
@@ -101,6 +101,19 @@ def add_parser(subparsers):
         "Bo from a prolate spheroid or a stored shape, by a semi-implicit (Rosenbrock W) "
         "boundary-integral time stepper; time in eta R0^3/kappa.")
     add_case_arguments(p)
+    _add_run_arguments(p)
+    _add_tolerance_arguments(p)
+    _add_discretisation_arguments(p)
+    _add_grid_stepper_arguments(p)
+    _add_cap_arguments(p)
+    add_threads_argument(p)
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(func=run)
+    return p
+
+
+def _add_run_arguments(p):
+    """What the run is: its initial shape, end, output, snapshots."""
     p.add_argument("--initial", default="prolate",
                    help="'prolate' (spheroid with the vesicle's A and V) or an HDF5 file "
                    "written by tether steady or tether evolve (its final state)")
@@ -113,6 +126,10 @@ def add_parser(subparsers):
     p.add_argument("--snapshots", type=_times, default=None,
                    help="comma-separated snapshot times in [0, 1e6] (default: 11 evenly "
                    "spaced with --t-end, else 0 and 1e-3 * 2^(k/2))")
+
+
+def _add_tolerance_arguments(p):
+    """The local error per step and the stationarity criteria."""
     p.add_argument("--tol", type=real_in("--tol", TOL_MIN, TOL_MAX), default=1e-6,
                    help="local error tolerance: normal displacement per step in R0, in "
                    f"[{TOL_MIN:g}, {TOL_MAX:g}] (default 1e-6)")
@@ -124,6 +141,10 @@ def add_parser(subparsers):
                    help="stationarity: relative shape-change rate max |(u - U e_z).n| "
                    "kappa_max per unit time, kappa_max the larger principal curvature "
                    "in (0, 1] (default 1e-3); both criteria must hold")
+
+
+def _add_discretisation_arguments(p):
+    """Which discretisation, and its resolution and step cap."""
     p.add_argument("--discretisation", choices=DISCRETISATIONS, default="grid",
                    help="grid: the Fourier grid with Rosenbrock-W steps (the default); "
                    "panels: the stationary solver's Gauss-Legendre panels with implicit "
@@ -149,6 +170,10 @@ def add_parser(subparsers):
     p.add_argument("--max-order", type=int_in("--max-order", 1, 5), default=5,
                    help="panels only: highest BDF order, in [1, 5] (default 5; orders 1-2 "
                    "are L-stable, 3-5 stable in a sector around the negative real axis)")
+
+
+def _add_grid_stepper_arguments(p):
+    """The Fourier-grid stepper's filter, scheme and stage matrix."""
     p.add_argument("--filter-order", type=int_in("--filter-order", 0, FILTER_ORDER_MAX),
                    default=None,
                    help="order p of the exponential filter exp(-36 (k/N)^p) applied to r, z "
@@ -173,6 +198,10 @@ def add_parser(subparsers):
                    "(n . Df = 0 at the rear pole), front, mean, subtracted (the "
                    "singularity-subtracted single layer), none (the centroid as hydrostatic "
                    "reference); with --resume, the checkpoint's")
+
+
+def _add_cap_arguments(p):
+    """Caps on the run and the checkpoint interval."""
     p.add_argument("--max-steps", type=int_in("--max-steps", 1, STEPS_MAX), default=1000000,
                    help="step cap, in [1, 1e9] (default 1e6)")
     p.add_argument("--max-wall", type=real_in("--max-wall", 0.0, SECONDS_MAX, low_open=True),
@@ -181,10 +210,6 @@ def add_parser(subparsers):
     p.add_argument("--checkpoint-seconds", type=real_in("--checkpoint-seconds", 0.0, SECONDS_MAX,
                                                          low_open=True), default=60.0,
                    help="seconds between checkpoints, in (0, 1e9] (default 60)")
-    add_threads_argument(p)
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    p.set_defaults(func=run)
-    return p
 
 
 def check_initial(initial, panels=False):
@@ -239,100 +264,24 @@ def run(args):
         from . import evolve_panels
         return evolve_panels.run(args, initial)
 
-    from ..evolve.files import read_record, write_record
-    from ..evolve.initial import initial_state
-    from ..evolve.record import HISTORY, RunRecord, default_snapshot_times
+    from ..evolve.files import write_record
     from ..evolve.run import run as run_record
-    from ..evolve.settings import EvolveError, EvolveSettings
-    from ..steady.files import read_attrs
+    from ..evolve.settings import EvolveError
 
     set_threads(args.threads)
-    quiet = args.quiet
-
-    def progress(msg):
-        if not quiet:
-            print(f"[tether evolve] {msg}", file=sys.stderr, flush=True)
-
+    progress = progress_printer("tether evolve", args.quiet)
     out = Path(args.out)
-    partial = out.with_name(out.name + ".partial")
-    t_end = float(args.t_end) if args.t_end is not None else float("inf")
-    record = None
-    source = None
-    if args.resume:
-        if partial.exists():
-            source = partial
-        elif out.exists():
-            try:
-                done = bool(read_attrs(out).get("complete", True))
-            except OSError as exc:
-                raise ValueError(f"--resume: cannot read {out} ({exc})")
-            if done:
-                raise ValueError(f"--resume: {out} is a complete run; nothing to resume")
-            source = out
-    if source is not None:
-        try:
-            record = read_record(source)
-        except (OSError, KeyError, ValueError) as exc:
-            raise ValueError(f"--resume: cannot read the checkpoint {source} ({exc})")
-        mism = [name for name, a, b in (("--delta", record.delta, args.delta),
-                                        ("--bo", record.bond, args.bo),
-                                        ("--t-end", record.t_end, t_end))
-                if not (a == b)]
-        if record.initial != initial:
-            mism.append("--initial")
-        if args.scheme is not None and args.scheme != record.settings.scheme:
-            mism.append("--scheme")
-        if (args.pressure_gauge is not None
-                and args.pressure_gauge != record.settings.pressure_gauge):
-            mism.append("--pressure-gauge")
-        if mism:
-            raise ValueError(f"--resume: the checkpoint {source} was made with different "
-                             f"{', '.join(mism)}; remove it or drop --resume")
-        progress(f"resuming from {source} at t = {record.state.t:.6g} "
-                 f"({record.state.steps} steps)")
-        # caps given on this command line apply to the rest of the run
-        caps = dict(N_max=args.max_grid, max_wall=args.max_wall, max_steps=args.max_steps)
-        if args.dt_max is not None:
-            caps["dt_max"] = args.dt_max
-        record.settings = replace(record.settings, **caps)
+    t_end = end_time(args.t_end)
+    record = resumed_record(args, initial, t_end, progress) if args.resume else None
     if record is None:
-        settings = EvolveSettings(N=args.grid, N_max=args.max_grid, tol=args.tol,
-                                  stat_tol=args.stat_tol, stat_rate=args.stat_rate,
-                                  max_steps=args.max_steps,
-                                  max_wall=args.max_wall, filter_order=args.filter_order,
-                                  scheme=args.scheme or DEFAULT_SCHEME,
-                                  deflate_every=-1 if args.deflate_every is None
-                                  else args.deflate_every,
-                                  pressure_gauge=args.pressure_gauge or DEFAULT_PRESSURE_GAUGE)
-        if args.dt_max is not None:
-            settings = replace(settings, dt_max=args.dt_max)
-        try:
-            state = initial_state(args.delta, initial, settings)
-        except (OSError, KeyError) as exc:
-            raise ValueError(f"--initial {initial}: cannot read a shape ({exc})")
-        record = RunRecord(delta=args.delta, bond=args.bo, initial=initial, t_end=t_end,
-                           settings=settings, state=state,
-                           history={k: [] for k in HISTORY},
-                           snapshot_times=args.snapshots if args.snapshots is not None
-                           else default_snapshot_times(t_end))
-    else:
-        record.settings.max_steps = args.max_steps
-        record.settings.max_wall = args.max_wall
-
-    def checkpoint(rec, ev):
-        write_record(partial, rec, ev, final=False)
-
+        record = new_record(args, initial, t_end)
     t0 = time.perf_counter()
-    try:
-        ev = run_record(record, progress=progress, checkpoint=checkpoint,
-                        checkpoint_seconds=args.checkpoint_seconds)
-    except EvolveError as exc:
-        print(f"tether evolve: no output written: {exc}. The last checkpoint (if any) is "
-              f"{partial}.", file=sys.stderr)
+    ev = run_with_checkpoints(
+        out, record, write_record, EvolveError,
+        lambda checkpoint: run_record(record, progress=progress, checkpoint=checkpoint,
+                                      checkpoint_seconds=args.checkpoint_seconds))
+    if ev is None:
         return 3
-    write_record(out, record, ev, final=True)
-    if partial.exists():
-        partial.unlink()
     d = ev.last_diag
     progress(f"wrote {out}: t = {record.state.t:.6g}, stationary {record.stationary}, "
              f"U = {d['velocity']:.10g}, area drift {record.area_drift:.1e}, volume drift "
@@ -340,3 +289,49 @@ def run(args):
              f"{time.perf_counter() - t0:.1f} s")
     return exit_status_of_run(record, out, t_end)
 
+
+def grid_settings(args):
+    """The :class:`~tether.evolve.settings.EvolveSettings` of a new grid run."""
+    from ..evolve.settings import EvolveSettings
+
+    settings = EvolveSettings(N=args.grid, N_max=args.max_grid, tol=args.tol,
+                              stat_tol=args.stat_tol, stat_rate=args.stat_rate,
+                              max_steps=args.max_steps,
+                              max_wall=args.max_wall, filter_order=args.filter_order,
+                              scheme=args.scheme or DEFAULT_SCHEME,
+                              deflate_every=-1 if args.deflate_every is None
+                              else args.deflate_every,
+                              pressure_gauge=args.pressure_gauge or DEFAULT_PRESSURE_GAUGE)
+    if args.dt_max is not None:
+        settings = replace(settings, dt_max=args.dt_max)
+    return settings
+
+
+def new_record(args, initial, t_end):
+    """The record of a new grid run at its initial shape."""
+    from ..evolve.run import new_record as new_run_record
+
+    try:
+        return new_run_record(args.delta, args.bo, initial, t_end, grid_settings(args),
+                              args.snapshots)
+    except (OSError, KeyError) as exc:
+        raise ValueError(f"--initial {initial}: cannot read a shape ({exc})")
+
+
+def resumed_record(args, initial, t_end, progress):
+    """The record of the grid run to continue (:mod:`tether.evolve.resume`), with the caps
+    of this command line; ``None`` when there is nothing to resume."""
+    from ..evolve.resume import resume_grid_record, resume_source
+
+    source = resume_source(args.out)
+    if source is None:
+        return None
+    caps = dict(N_max=args.max_grid, max_wall=args.max_wall, max_steps=args.max_steps)
+    if args.dt_max is not None:
+        caps["dt_max"] = args.dt_max
+    record = resume_grid_record(source, args.delta, args.bo, t_end, initial,
+                                dict(scheme=args.scheme, pressure_gauge=args.pressure_gauge),
+                                caps)
+    progress(f"resuming from {source} at t = {record.state.t:.6g} "
+             f"({record.state.steps} steps)")
+    return record

@@ -52,9 +52,19 @@ class CondensedJacobian:
         A = integration_matrix(n)
         _, w = gauss_legendre(n)
         self._JF, self._dFdp, self._A, self._w, self._bc = JF, dFdp, A, w, list(bc)
-        half = 0.5 * mesh.h
+        G, E, Np, W, Qp = self._panel_blocks(0.5 * mesh.h, A, w, JF, dFdp)
+        self.kept = [0, P - 1] if P > 1 else [0]
+        self.elim = np.array([k for k in range(P) if k not in self.kept], dtype=int)
+        Phi, Psi = self._eliminate(G, E, Np, W, Qp)
+        K = self._global_matrix(G, E, Np, W, Qp, Phi, Psi, bc)
+        self.K_lu = _EquilibratedLU(K)
+        self.size = len(K)
+
+    def _panel_blocks(self, half, A, w, JF, dFdp):
+        """Each panel's blocks: G_k (P, nm, nm), rows (i, a), columns (j, b); E (nm, m);
+        N_k (P, nm, q); W_k (P, m, nm); Q_k (P, m, q)."""
+        P, n, m, q = self.P, self.n, self.m, self.q
         nm = n * m
-        # G_k (P, nm, nm): rows (i, a), columns (j, b)
         G = -half[:, None, None, None, None] * A[None, :, None, :, None] * \
             JF[:, None, :, :, :].transpose(0, 1, 3, 2, 4)
         G = G.reshape(P, nm, nm) + np.eye(nm)[None]
@@ -64,8 +74,12 @@ class CondensedJacobian:
         W = (half[:, None, None, None] * w[None, :, None, None] * JF).transpose(
             0, 2, 1, 3).reshape(P, m, nm)
         Qp = half[:, None, None] * np.einsum("j,kjcq->kcq", w, dFdp)
-        self.kept = [0, P - 1] if P > 1 else [0]
-        self.elim = np.array([k for k in range(P) if k not in self.kept], dtype=int)
+        return G, E, Np, W, Qp
+
+    def _eliminate(self, G, E, Np, W, Qp):
+        """Eliminate the interior panels' node values: their end recursions
+        y_{k+1} = Phi_k y_k + Psi_k p, (Phi, Psi)."""
+        P, nm, m = self.P, self.n * self.m, self.m
         # explicit inverses of the equilibrated interior blocks: every later solve is one
         # batched product instead of P triangular solves (the refinement of solve()
         # recovers what the inverse loses)
@@ -78,8 +92,12 @@ class CondensedJacobian:
         self.W = W
         Phi = np.eye(m)[None] + W @ self.GiE
         Psi = Qp + W @ self.GiN
-        # the global system: unknowns (y_0 .. y_P, Y of the kept panels, p); rows: the
-        # recursions of the eliminated panels, node and end rows of the kept ones, BCs
+        return Phi, Psi
+
+    def _global_matrix(self, G, E, Np, W, Qp, Phi, Psi, bc):
+        """The global system: unknowns (y_0 .. y_P, Y of the kept panels, p); rows: the
+        recursions of the eliminated panels, node and end rows of the kept ones, BCs."""
+        P, nm, m, q = self.P, self.n * self.m, self.m, self.q
         n_ends = (P + 1) * m
         self.kept_col = {k: n_ends + i * nm for i, k in enumerate(self.kept)}
         self.p_col = n_ends + len(self.kept) * nm
@@ -111,8 +129,7 @@ class CondensedJacobian:
         self.n_bc = size - row
         for r_, end, comp, value in bc:
             K[row + r_, (0 if end == 0 else P) * m + comp] += value
-        self.K_lu = _EquilibratedLU(K)
-        self.size = size
+        return K
 
     # -- right-hand sides
     def _split_rhs(self, R):

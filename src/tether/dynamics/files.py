@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import scene
 from ..atomic import atomic_output
-from ..hdf5 import content_digest, file_problem
+from ..hdf5 import content_digest, file_problem, write_run_attrs_history_snapshots
 from ..steady.collocation import Mesh
 from ..steady.solve import independent_checks
 from ..version import code_version
@@ -69,20 +69,8 @@ def write_run(path, record, stepper, final=True):
                      meridian_length=d["length"], centroid=d["centroid"])
         attrs.update(measurements(stepper))
     with atomic_output(path) as tmp, h5py.File(tmp, "w") as f:
-        for k, v in attrs.items():
-            f.attrs[k] = v
-        h = f.create_group("history")
-        for k, v in record.history.items():
-            h.create_dataset(k, data=np.asarray(v, dtype=float))
-        sg = f.create_group("snapshots")
-        sg.attrs["times"] = np.asarray(record.snapshot_times, dtype=float)
-        sg.attrs["next"] = record.next_snapshot
-        for i, snap in enumerate(record.snapshots):
-            g = sg.create_group(f"{i:03d}")
-            g.attrs["time"] = snap["time"]
-            g.attrs["front"] = snap["front"]
-            for k in ("s", "r", "z", "tension"):
-                g.create_dataset(k, data=snap[k])
+        write_run_attrs_history_snapshots(f, attrs, record, 3, ("front",),
+                                          ("s", "r", "z", "tension"))
         st = f.create_group("state")
         st.attrs["dt"] = stepper.dt
         st.attrs["order"] = stepper.order

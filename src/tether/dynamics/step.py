@@ -340,35 +340,10 @@ class StepEquations:
         last = np.inf
         history = []
         for it in range(1, max_iter + 1):
-            F = ev["F"]
-            counter = [0]
-
-            def matvec(y):
-                counter[0] += 1
-                return self.jacobian_product(X, ev, jac, pre(-y))
-            t1 = time.perf_counter()
-            op = spla.LinearOperator((lay.size, lay.size), matvec=matvec)
-            y, info = spla.gmres(op, -F, rtol=gmres_tol, atol=0.0, restart=40, maxiter=2)
-            self.seconds["krylov"] = self.seconds.get("krylov", 0.0) + \
-                time.perf_counter() - t1
-            products += counter[0]
-            dX = pre(-y)
-            scale = state_scale(lay, X)
-            size = float(np.max(np.abs(dX) / scale))
-            lam = 1.0
-            while True:
-                Xn = X + lam * dX
-                if admissible(lay, Xn):
-                    try:
-                        evn = self.evaluate(Xn)
-                        if np.all(np.isfinite(evn["F"])):
-                            break
-                    except (ValueError, np.linalg.LinAlgError):
-                        pass
-                lam *= 0.5
-                if lam < 1e-3:
-                    raise StepFailure(f"Newton: no admissible update at iteration {it}")
-            X, ev = Xn, evn
+            dX, n_products = self._krylov_update(X, ev, jac, pre, gmres_tol)
+            products += n_products
+            size = float(np.max(np.abs(dX) / state_scale(lay, X)))
+            lam, X, ev = self._damped_update(X, dX, it)
             history.append(size)
             rho = size / last if np.isfinite(last) else 1.0
             if lam == 1.0 and (size < tol or (rho < 0.5 and rho / (1 - rho) * size < tol)):
@@ -378,9 +353,41 @@ class StepEquations:
             if not np.isfinite(size) or (it > 4 and size > 1e3 * min(history)):
                 raise StepFailure(f"Newton diverges (update {size:.2e} at iteration {it})")
             jac = self.local_jacobians(X, ev)
-            if counter[0] > refresh or lam < 1.0:
+            if n_products > refresh or lam < 1.0:
                 pre = self.factor(X, ev, jac)
                 factorisations += 1
             last = size
         raise StepFailure(f"Newton: no convergence in {max_iter} iterations (update "
                           f"{history[-1]:.2e})")
+
+    def _krylov_update(self, X, ev, jac, pre, gmres_tol):
+        """The inexact Newton update dX from X (:meth:`newton`) and the number of Jacobian
+        products GMRES took for it."""
+        lay = self.layout
+        counter = [0]
+
+        def matvec(y):
+            counter[0] += 1
+            return self.jacobian_product(X, ev, jac, pre(-y))
+        t1 = time.perf_counter()
+        op = spla.LinearOperator((lay.size, lay.size), matvec=matvec)
+        y, info = spla.gmres(op, -ev["F"], rtol=gmres_tol, atol=0.0, restart=40, maxiter=2)
+        self.seconds["krylov"] = self.seconds.get("krylov", 0.0) + time.perf_counter() - t1
+        return pre(-y), counter[0]
+
+    def _damped_update(self, X, dX, it):
+        """(lam, X + lam dX, its evaluation) for the largest lam = 1, 1/2, 1/4, ... at which
+        the update is admissible and its residual finite; StepFailure below 1e-3."""
+        lam = 1.0
+        while True:
+            Xn = X + lam * dX
+            if admissible(self.layout, Xn):
+                try:
+                    evn = self.evaluate(Xn)
+                    if np.all(np.isfinite(evn["F"])):
+                        return lam, Xn, evn
+                except (ValueError, np.linalg.LinAlgError):
+                    pass
+            lam *= 0.5
+            if lam < 1e-3:
+                raise StepFailure(f"Newton: no admissible update at iteration {it}")

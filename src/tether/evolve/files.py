@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import scene
 from ..atomic import atomic_output
-from ..hdf5 import content_digest, file_problem
+from ..hdf5 import content_digest, file_problem, write_run_attrs_history_snapshots
 from ..version import code_version
 from .record import HISTORY, RunRecord, measurements
 from .settings import EvolveSettings, EvolveState
@@ -73,20 +73,9 @@ def write_record(path, record, ev=None, final=True, extra=None):
     if extra:
         attrs.update(extra)
     with atomic_output(path) as tmp, h5py.File(tmp, "w") as f:
-        for k, v in attrs.items():
-            f.attrs[k] = v
-        h = f.create_group("history")
-        for k, v in record.history.items():
-            h.create_dataset(k, data=np.asarray(v, dtype=float))
-        sg = f.create_group("snapshots")
-        sg.attrs["times"] = np.asarray(record.snapshot_times, dtype=float)
-        sg.attrs["next"] = record.next_snapshot
-        for i, snap in enumerate(record.snapshots):
-            g = sg.create_group(f"{i:04d}")
-            g.attrs["time"] = snap["time"]
-            g.attrs["z_offset"] = snap["z_offset"]
-            for k in ("s", "r", "z", "tension", "grid_r", "grid_z", "grid_gamma"):
-                g.create_dataset(k, data=snap[k])
+        write_run_attrs_history_snapshots(
+            f, attrs, record, 4, ("z_offset",),
+            ("s", "r", "z", "tension", "grid_r", "grid_z", "grid_gamma"))
         g = f.create_group("state")
         for k in ("r", "z"):
             g.create_dataset(k, data=getattr(st, k))

@@ -6,12 +6,14 @@ order for any approximation W of the Jacobian, L-stable when W is exact.
     (I - g h W) k1 = V(x_n),   (I - g h W) k2 = V(x_n + h k1) - 2 k1,   g = 1 + 1/sqrt(2),
     x_{n+1} = x_n + h (3 k1 + k2) / 2,     error estimate e = h (k1 + k2) / 2
 
-(the difference to the embedded first-order solution x_n + h k1).
+(the difference to the embedded first-order solution x_n + h k1): in the form below,
+with h k_i for k_i, the tableau a21 = 1, gamma21 = -2 g, b = (1/2, 1/2), b_hat = (1, 0).
 
 **ROS34PW2** (Rang & Angermann, BIT 45 (2005) 761): four stages, third order for any W
 (the W-method order conditions hold to order 3), stiffly accurate and L-stable when W is
-exact, with an embedded second-order solution for the error estimate.  Its tableau
-(A, Gamma, b, b_hat) is written for
+exact, with an embedded second-order solution for the error estimate.
+
+A scheme is its tableau (A, Gamma, b, b_hat), a :class:`RosenbrockW` instance, written for
 
     (I - g h W) k_i = h V(x_n + sum_j a_ij k_j) + h W sum_{j<i} gamma_ij k_j,
     x_{n+1} = x_n + sum_i b_i k_i;
@@ -29,39 +31,23 @@ and the velocity.
 import numpy as np
 
 
-class ROS2:
-    """One step of ROS2 with a given stage solve and velocity."""
-
-    name = "ros2"
-    gamma = 1.0 + 1.0 / np.sqrt(2.0)
-    order = 2
-    estimate_order = 2          # e = O(h^2): the step controller's exponent is -1/2
-    stages = 2
-    deflate_every = 0           # the stepper's default for EvolveSettings.deflate_every
-    hold_after_reject = False   # the step controller as it always was for ROS2
-    trend_steps = 0             # no slow-growth guard (tether.evolve.control.trend_fires)
-
-    @staticmethod
-    def step(solve, velocity, X0, h, u0):
-        """(x_{n+1}, error estimate e) of one step of size h from X0.
-
-        ``solve(v)`` returns k with (I - gamma h W) k = v; ``velocity(X)`` is V(X); ``u0``
-        is V(X0), usually known already.
-        """
-        k1 = solve(u0)
-        k2 = solve(velocity(X0 + h * k1) - 2.0 * k1)
-        return X0 + 0.5 * h * (3.0 * k1 + k2), 0.5 * h * (k1 + k2)
-
-
 class RosenbrockW:
     """A Rosenbrock W-method given by its tableau (A, Gamma with the constant diagonal
-    gamma, b, b_hat), applied in the transformed variables (module docstring)."""
+    gamma, b, b_hat), applied in the transformed variables (module docstring), and the step
+    controller's policy for it:
 
-    def __init__(self, name, order, A, Gamma, b, b_hat, deflate_every=0):
+    * ``deflate_every``: the stepper's default for ``EvolveSettings.deflate_every``;
+    * ``hold_after_reject``: after a rejected step, do not let the next step grow;
+    * ``trend_steps``: how many accepted steps the slow-growth guard looks back over
+      (:func:`tether.evolve.control.trend_fires`; 0: no such guard).
+    """
+
+    def __init__(self, name, order, A, Gamma, b, b_hat, deflate_every=0,
+                 hold_after_reject=True, trend_steps=10):
         self.name, self.order = name, order
         self.deflate_every = deflate_every
-        self.hold_after_reject = True
-        self.trend_steps = 10
+        self.hold_after_reject = hold_after_reject
+        self.trend_steps = trend_steps
         self.estimate_order = order          # e = x - x_hat = O(h^order)
         self.A, self.Gamma = np.asarray(A, float), np.asarray(Gamma, float)
         self.b, self.b_hat = np.asarray(b, float), np.asarray(b_hat, float)
@@ -76,7 +62,11 @@ class RosenbrockW:
         self.m_error = (self.b - self.b_hat) @ Gi
 
     def step(self, solve, velocity, X0, h, u0):
-        """(x_{n+1}, error estimate e); arguments as :meth:`ROS2.step`."""
+        """(x_{n+1}, error estimate e) of one step of size h from X0.
+
+        ``solve(v)`` returns k with (I - gamma h W) k = v; ``velocity(X)`` is V(X); ``u0``
+        is V(X0), usually known already.
+        """
         g = self.gamma
         u = []
         for i in range(self.stages):
@@ -96,6 +86,20 @@ class RosenbrockW:
         e = sum(self.m_error[i] * u[i] for i in range(self.stages))
         return X1, e
 
+
+# Verwer et al. (1999), ROS2 (module docstring) as a tableau: a21 = 1, gamma21 = -2 g,
+# b = (1/2, 1/2), and b_hat = (1, 0) the first-order solution x_n + h k1
+_G2 = 1.0 + 1.0 / np.sqrt(2.0)
+ROS2 = RosenbrockW(
+    "ros2", 2,
+    A=[[0.0, 0.0],
+       [1.0, 0.0]],
+    Gamma=[[_G2, 0.0],
+           [-2.0 * _G2, _G2]],
+    b=[0.5, 0.5],
+    b_hat=[1.0, 0.0],
+    # the step controller as it always was for ROS2: no hold after a reject, no trend guard
+    deflate_every=0, hold_after_reject=False, trend_steps=0)
 
 # Rang & Angermann (2005), ROS34PW2; gamma = 0.435866521508459 is the root of
 # 6 g^3 - 18 g^2 + 9 g - 1 for which R(-inf) = 0 (L-stability; tests/test_evolve_scheme.py)

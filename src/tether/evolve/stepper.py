@@ -308,12 +308,23 @@ class Evolver:
         """One accepted step (with retries); returns the step size taken."""
         s, st = self.settings, self.state
         fr = self.frame()
-        B = fr.B
-        N = B.N
         h = s.fixed_dt if s.fixed_dt > 0 else min(st.dt, s.dt_max)
         h = min(h, t_limit - st.t) if np.isfinite(t_limit) else h
+        tr, h, retried = self._accepted_trial(fr, h)
+        st.t += h
+        st.steps += 1
+        if s.fixed_dt <= 0:
+            st.dt = self._next_step_size(h, tr.err, retried)
+        self._set_shape(*self._remeshed_shape(fr.B, tr, h))
+        return h
+
+    def _accepted_trial(self, fr, h):
+        """Trial steps from the frame ``fr``, from size ``h`` down until one passes (a
+        fixed step: the first, unless it fails): (trial, its size, whether one was
+        rejected)."""
+        s, st = self.settings, self.state
         X0 = np.concatenate([st.r, st.z])
-        tail0 = resolution_tail(B, st.r, st.z, fr.terms0["H"])
+        tail0 = resolution_tail(fr.B, st.r, st.z, fr.terms0["H"])
         retried = False
         while True:
             if h < s.dt_min and s.fixed_dt <= 0:
@@ -325,9 +336,9 @@ class Evolver:
                 if tr.failure:
                     raise EvolveError(f"fixed step {h:g} failed at t = {st.t:.6g}: "
                                       f"{tr.failure}")
-                break
+                return tr, h, retried
             if tr.passes:
-                break
+                return tr, h, retried
             st.rejected += 1
             retried = True
             if tr.failure:
@@ -338,25 +349,37 @@ class Evolver:
                 h *= control.GUARD_FACTOR
             else:
                 h *= control.retry_factor(tr.err, self.exponent)
-        # accept
-        st.t += h
-        st.steps += 1
-        if s.fixed_dt <= 0:
-            st.dt = self.cap.apply(control.next_step(h, tr.err, self.exponent))
-            if self.scheme.hold_after_reject and retried:
-                # no growth right after a rejection (Hairer & Wanner, Solving ODEs II,
-                # IV.8): without it ROS34PW2 on the tether alternates accept/reject
-                st.dt = min(st.dt, h)
+
+    def _next_step_size(self, h, err, retried):
+        """The controller's next step after an accepted step of size ``h`` and error
+        ``err`` (tether.evolve.control), within the step cap."""
+        dt = self.cap.apply(control.next_step(h, err, self.exponent))
+        if self.scheme.hold_after_reject and retried:
+            # no growth right after a rejection (Hairer & Wanner, Solving ODEs II,
+            # IV.8): without it ROS34PW2 on the tether alternates accept/reject
+            dt = min(dt, h)
+        return dt
+
+    def _remeshed_shape(self, B, tr, h):
+        """(r, z) the accepted trial ``tr`` of size ``h`` on the grid ``B`` hands on:
+        remeshed when the settings say so (the trend guard watching its tail)."""
+        s = self.settings
+        N = B.N
         r, z = tr.X[:N], tr.X[N:]
-        if s.remesh:
-            if tr.remeshed is None:
-                tr.tail = resolution_tail(B, r, z, shape_terms(B, r, z, np.zeros(N), 0,
-                                                               0)["H"])
-                tr.remeshed = remesh(B, r, z, s, tr.tail)
-            if self.scheme.trend_steps and s.fixed_dt <= 0:
-                self._watch_tail(N, tr.tail, h)
-            r, z = tr.remeshed
-        # keep the centroid at z = 0
+        if not s.remesh:
+            return r, z
+        if tr.remeshed is None:
+            tr.tail = resolution_tail(B, r, z, shape_terms(B, r, z, np.zeros(N), 0,
+                                                           0)["H"])
+            tr.remeshed = remesh(B, r, z, s, tr.tail)
+        if self.scheme.trend_steps and s.fixed_dt <= 0:
+            self._watch_tail(N, tr.tail, h)
+        return tr.remeshed
+
+    def _set_shape(self, r, z):
+        """Make (r, z), its centroid moved to z = 0, the state's shape; check it and its
+        diagnostics, and count the steps it has been stationary."""
+        s, st = self.settings, self.state
         Bn = self.basis(len(r))
         zc = centroid(Bn, meridian(Bn, r, z))
         st.r, st.z = r, z - zc
@@ -372,4 +395,3 @@ class Evolver:
         if not np.isfinite(d["velocity"]) or not np.isfinite(d["bending_energy"]):
             raise EvolveError(f"non-finite diagnostics at t = {st.t:.6g}")
         st.stat_count = st.stat_count + 1 if self.stationary_now() else 0
-        return h
