@@ -20,16 +20,13 @@ stationary state, where the run takes steps of ~1.5e-3 for 5 minutes per time un
    of some of its columns (the rear pole, the junction) against central differences; and
    how many of 5 steps with it the spectral-tail guard rejects.
 
-Everything is computed in the centroid pressure gauge (``pressure_gauge = "none"``: Df with
-Bo z n, z from the centroid; tether.evolve.frame.PRESSURE_GAUGES), the frozen-kernel W this
-study examines; docs/dynamics.md, "The pressure gauge", says what the other gauges change.
+The computations are tether.evolve.step_limits' (in the centroid pressure gauge, as
+described there).
 
 Every number goes to OUT.json; a line per item to stderr.  One core, ~3 minutes (item 4
 adds ~1 minute at N = 352).
 """
 import argparse
-import copy
-import dataclasses
 import sys
 import time
 
@@ -39,110 +36,13 @@ from tether import code_version, threads
 from tether.atomic import write_json_and_markdown
 from tether.evolve.files import read_record
 from tether.evolve.frame import Frame
-from tether.evolve.mechanics import grid_velocity, kernel_derivative
-from tether.evolve.scheme import ROS2
-from tether.evolve.settings import EvolveError
 from tether.evolve.spectral import basis
-from tether.evolve.stepper import Evolver
-
-PRESSURE = "none"
-
-STEPS = (7.5e-4, 1.5e-3, 3e-3, 6e-3, 1e-2, 3e-2, 1e-1)
+from tether.evolve.step_limits import (PRESSURE, STEPS, loose_run, substep_errors,
+                                       trial_error, with_kernel_derivative)
 
 
 def log(msg):
     print(msg, file=sys.stderr, flush=True)
-
-
-def trial_error(fr, X0, h, bond):
-    """Normal error estimate of one ROS2 trial step of size h from frame ``fr`` (its
-    W-method Jacobian, with the frame's ``jacobian_correction`` if it has one)."""
-    B = fr.B
-    N = B.N
-    c = ROS2.gamma * h
-    _, e = ROS2.step(lambda v: fr.stage_solve(c, v),
-                     lambda X: Frame(B, X[:N], X[N:], bond, 0.0, pressure=PRESSURE).u, X0, h,
-                     fr.u)
-    en = np.abs(e[:N] * fr.terms0["n_r"] + e[N:] * fr.terms0["n_z"])
-    i = int(np.argmax(en))
-    kappa = max(abs(fr.terms0["c_m"][i]), abs(fr.terms0["c_phi"][i]))
-    return dict(h=h, max_normal_error=float(en[i]), node=i, r=float(fr.r[i]),
-                z=float(fr.z[i]), kappa_max=float(kappa))
-
-
-def substep_errors(rec, h, counts=(1, 2, 4, 8)):
-    """One step of h against substeps (fixed steps, no remeshing): max normal difference."""
-    st0 = rec.state
-    B = basis(st0.N, rec.settings.q, rec.settings.n)
-    fr = Frame(B, st0.r, st0.z, rec.bond, 0.0, pressure=PRESSURE)
-    ends = []
-    for m in counts:
-        s = dataclasses.replace(rec.settings, fixed_dt=h / m, remesh=False, adapt_N=False,
-                                pressure_gauge=PRESSURE)
-        evo = Evolver(rec.delta, rec.bond, copy.deepcopy(st0), s)
-        for _ in range(m):
-            evo.step()
-        ends.append((evo.state.r.copy(), evo.state.z + evo.state.z_offset))
-    ref = ends[-1]
-    out = []
-    for m, (r, z) in zip(counts[:-1], ends[:-1]):
-        dn = np.abs((r - ref[0]) * fr.terms0["n_r"] + (z - ref[1]) * fr.terms0["n_z"])
-        out.append(dict(h=h, substeps=m, reference_substeps=counts[-1],
-                        max_normal_difference=float(dn.max()), node=int(np.argmax(dn))))
-    return out
-
-
-def loose_run(rec, tol, steps=40, n_max=704):
-    s = dataclasses.replace(rec.settings, tol=tol, N_max=n_max, pressure_gauge=PRESSURE)
-    evo = Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s)
-    rows, message = [], None
-    try:
-        for _ in range(steps):
-            h = evo.step()
-            d = evo.last_diag
-            rows.append(dict(h=h, shape_rate=d["shape_rate"], N=evo.state.N,
-                             velocity=d["velocity"]))
-    except EvolveError as exc:
-        message = str(exc)
-    return dict(tol=tol, steps=rows, stopped=message, guard_rejections=evo.guard_rejections)
-
-
-def kernel_derivative_check(B, r, z, Df, columns, K):
-    """Relative difference of K's columns (one-sided, eps 1e-7) to central differences
-    with eps 1e-6: is the difference derivative accurate (smooth quadrature)?"""
-    N = B.N
-    X0 = np.concatenate([r, z])
-    rows = []
-    for j in columns:
-        Xp, Xm = X0.copy(), X0.copy()
-        Xp[j] += 1e-6
-        Xm[j] -= 1e-6
-        central = (grid_velocity(B, Xp[:N], Xp[N:], Df)
-                   - grid_velocity(B, Xm[:N], Xm[N:], Df)) / 2e-6
-        rows.append(dict(column=int(j), node=int(j % N), coordinate="r" if j < N else "z",
-                         relative_difference=float(np.abs(K[:, j] - central).max()
-                                                   / np.abs(central).max())))
-    return rows
-
-
-def with_kernel_derivative(rec, fr, X0):
-    t0 = time.perf_counter()
-    K = kernel_derivative(fr.B, fr.r, fr.z, fr.Df)
-    seconds = time.perf_counter() - t0
-    N = fr.B.N
-    check = kernel_derivative_check(fr.B, fr.r, fr.z, fr.Df,
-                                    (N - 1, N - 4, N - 37, 2 * N - 1, 2 * N - 37), K)
-    Z, _ = fr.jacobian()
-    fr_k = Frame(fr.B, fr.r, fr.z, fr.bond, 0.0, jacobian_correction=K, pressure=PRESSURE)
-    errors = [trial_error(fr_k, X0, h, rec.bond) for h in STEPS]
-    # five steps with K in the Jacobian (fixed N, so K stays conformable)
-    s = dataclasses.replace(rec.settings, adapt_N=False, pressure_gauge=PRESSURE)
-    evo = Evolver(rec.delta, rec.bond, copy.deepcopy(rec.state), s, jacobian_correction=K)
-    hs = [evo.step() for _ in range(5)]
-    return dict(seconds=seconds, difference_check=check, norm2_K=float(np.linalg.norm(K, 2)),
-                norm2_frozen=float(np.linalg.norm(Z, 2)), errors=errors,
-                five_steps=dict(h=hs, guard_rejections=evo.guard_rejections,
-                                rejected=evo.state.rejected - rec.state.rejected))
 
 
 def main(argv=None):

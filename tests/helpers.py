@@ -34,3 +34,13 @@ def dumbbell(neck=0.01, n_panels=48, n=16):
         return r, z, dr, dz
 
     return Meridian.from_parametrization(curve, np.linspace(0.0, np.pi, n_panels + 1), n=n)
+
+
+def short_grid_run(path, t_end="0.004", extra=()):
+    """Write a short grid run from the prolate spheroid at (0.93, 100), N = 64, to
+    ``path`` (``tether evolve``; ``extra``: further options)."""
+    from tether.cli.main import main as tether_main
+    assert tether_main(["evolve", "--delta", "0.93", "--bo", "100", "--grid", "64",
+                        "--t-end", t_end, "--quiet", "--threads", "1", *extra,
+                        "--out", str(path)]) == 0
+    return path

@@ -11,5 +11,6 @@
 * :mod:`~tether.dynamics.handover`: initial states (spheroid, stationary states, grid runs);
 * :mod:`~tether.dynamics.stability`: the spectrum of a stationary state on the panels;
 * :mod:`~tether.dynamics.record`, :mod:`~tether.dynamics.run`,
-  :mod:`~tether.dynamics.files`: what a run records, the run loop, the HDF5 file.
+  :mod:`~tether.dynamics.files`: what a run records, the run loop, the HDF5 file;
+* :mod:`~tether.dynamics.grid_diagnosis`: why a grid run is not yet the stationary state.
 """

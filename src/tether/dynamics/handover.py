@@ -46,11 +46,20 @@ def mesh_state(values, length, settings, initial_panels=8, max_rounds=24):
 
 
 def _build(values, length, mesh):
-    n = mesh.n
     nodes = np.zeros(mesh.nodes.shape + (eq.N_COMP,))
     ends = np.zeros((mesh.n_panels + 1, eq.N_COMP))
     nodes[..., :eq.AREA] = values(mesh.nodes)
     ends[:, :eq.AREA] = values(mesh.breaks)
+    complete_components(mesh, ends, nodes, length)
+    return mesh, ends, nodes
+
+
+def complete_components(mesh, ends, nodes, length):
+    """Given r, z, psi, H, Q, gamma at the ``nodes`` and panel ``ends`` of ``mesh`` (a
+    meridian of arclength ``length``): put the front pole at z = 0, set the poles' values
+    (r, Q = 0, psi = 0 and pi, z = 0 at the front, H interpolated) and fill the swept
+    area and volume by the collocation quadrature, in place."""
+    n = mesh.n
     z0 = ends[0, eq.Z]
     nodes[..., eq.Z] -= z0
     ends[:, eq.Z] -= z0
@@ -71,7 +80,6 @@ def _build(values, length, mesh):
             ends[k, comp] = acc
             acc += 0.5 * h * w @ f[k]
         ends[-1, comp] = acc
-    return mesh, ends, nodes
 
 
 def initial_unknowns(mesh, ends, nodes, length, velocity=0.0, pressure=0.0):

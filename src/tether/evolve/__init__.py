@@ -14,5 +14,10 @@
 * :mod:`~tether.evolve.record`: history, snapshots, measurements, the run record;
 * :mod:`~tether.evolve.initial`: initial shapes;
 * :mod:`~tether.evolve.run`: the run loop;
-* :mod:`~tether.evolve.files`: the HDF5 run file.
+* :mod:`~tether.evolve.files`: the HDF5 run file;
+* :mod:`~tether.evolve.resume`: resuming a run from its checkpoint;
+* :mod:`~tether.evolve.long_time`: a run's long-time limit against the stationary solver;
+* :mod:`~tether.evolve.step_limits`, :mod:`~tether.evolve.jacobian_probe`,
+  :mod:`~tether.evolve.gauge_comparison`: what limits the step, the Jacobians of the
+  velocity, the pressure gauges side by side (the studies' computations).
 """
