@@ -1,23 +1,26 @@
 """Why a grid run is not yet the stationary state (tether.dynamics.grid_diagnosis), on a
 short run from the prolate spheroid at (0.93, 100), N = 64, and the stationary state
 there."""
+import pickle
+
 import pytest
 
-from tether.cli.main import main as tether_main
+from tether.analysis.measure import measure, profile_from_state
 from tether.dynamics import grid_diagnosis as gd
 from tether.evolve.files import read_record
-from tether.steady.files import read_attrs
+from tether.steady.files import read_attrs, write_state
+from tether.steady.state import SteadySettings
 
 from helpers import short_grid_run
 
 
 @pytest.fixture(scope="module")
-def case(tmp_path_factory):
+def case(tmp_path_factory, pear_continuation):
     d = tmp_path_factory.mktemp("grid_diagnosis")
     run, state = d / "run.h5", d / "state.h5"
     short_grid_run(run)
-    assert tether_main(["steady", "--delta", "0.93", "--bo", "100", "--quiet", "--threads",
-                        "1", "--out", str(state)]) == 0
+    pear, _ = pickle.loads(pear_continuation)
+    write_state(state, pear, measure(profile_from_state(pear)), SteadySettings())
     return read_record(run), state
 
 

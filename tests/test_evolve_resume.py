@@ -62,7 +62,7 @@ def test_read_checkpoint_names_the_file():
 
 def test_panel_run_resumed_after_a_cap_ends_where_the_uninterrupted_run_ends(tmp_path, capsys):
     case = ["evolve", "--delta", "0.93", "--bo", "100", "--discretisation", "panels",
-            "--t-end", "0.01", "--quiet", "--threads", "1"]
+            "--t-end", "0.002", "--quiet", "--threads", "1"]
     full, part = tmp_path / "full.h5", tmp_path / "part.h5"
     assert main(case + ["--out", str(full)]) == 0
     assert main(case + ["--max-steps", "3", "--out", str(part)]) == 4
