@@ -159,3 +159,44 @@ def test_preconditioned_resistance_solves_a_nearby_shape():
     assert abs(res.drag / spheroid_drag(1.0, 0.4) - 1) < 1e-10
     with pytest.raises(ValueError, match="same nodes"):
         PreconditionedResistance(sphere(1.0, 2), op)
+
+
+@pytest.mark.parametrize("distance", [1e-8, 1e-6, 1e-5])
+def test_preconditioned_resistance_fixes_its_own_shapes_compartment_mode(distance):
+    # with the LU of a shape `distance` away as preconditioner (an outer iteration's
+    # reused factorisation) the compartment mode must still be this shape's: the
+    # preconditioner's own near-null vector has a gain ~10 distance here, so that its
+    # mode was taken for near-null when it is not, or the neck was left uncorrected
+    # (distance 1e-5: gain 9.1e-7 > NEAR_NULL).  Measured change of t against this
+    # shape's LU: 7.1e-11, 7.1e-9, 3.9e-6 so, 2.8e-12 to 6.9e-12 with its own modes
+    mer = dumbbell(0.01)
+    rng = np.random.default_rng(1)
+    other = Meridian(r=mer.r * (1 + distance * rng.standard_normal(mer.r.shape)), z=mer.z,
+                     dr=mer.dr, dz=mer.dz)
+    ref = rigid_traction(mer, uniform_pressure=True)
+    pre = PreconditionedResistance(mer, ResistanceOperator(other))
+    res = rigid_traction(mer, operator=pre, uniform_pressure=True)
+    assert ref.compartments == 2 and res.compartments == 2 and pre.fallback is None
+    scale = np.max(np.abs(ref.traction_z))
+    change = max(np.max(np.abs(res.traction_r - ref.traction_r)),
+                 np.max(np.abs(res.traction_z - ref.traction_z))) / scale
+    assert change < 2e-11, change
+    assert abs(res.neck_gain / ref.neck_gain - 1) < 1e-3
+    assert res.residual < 1e-12
+
+
+def test_transpose_inverse_is_the_inverse_of_the_transposed_operator():
+    mer = dumbbell(0.1)
+    op = ResistanceOperator(mer)
+    v = np.random.default_rng(2).standard_normal(2 * mer.n_nodes)
+    x = op.transpose_inverse(v)
+    A = op.deflated
+    # backward error at rounding level (measured 6.4e-14; the first-kind operator is
+    # ill-conditioned), where apply_inverse_transpose (the equilibrated matrix's) is O(1)
+    def backward_error(y):
+        return np.linalg.norm(A.T @ y - v) / (np.linalg.norm(A) * np.linalg.norm(y))
+
+    assert backward_error(x) < 1e-12
+    assert backward_error(op.apply_inverse_transpose(v)) > 1e-3
+    pre = PreconditionedResistance(mer, op)
+    assert np.max(np.abs(pre.rmatvec(x) - A.T @ x)) < 1e-12 * np.max(np.abs(A.T @ x))

@@ -60,6 +60,11 @@ NEAR_NULL = 1e-7
 #: sub-panels per panel of the interior-pressure quadrature (the bulb centres lie at a
 #: bulb radius from the surface, panels may be longer)
 PRESSURE_SUBPANELS = 4
+#: GMRES of the inverse iteration on a preconditioned operator
+#: (:meth:`PreconditionedResistance.inverse`): its relative tolerance, and the largest
+#: backward error accepted before the shape's own LU is used instead
+INVERSE_RTOL = 1e-10
+INVERSE_BACKWARD_ERROR = 1e-12
 
 
 @dataclass
@@ -129,6 +134,17 @@ class ResistanceOperator:
         return scipy.linalg.lu_solve(self.lu, v / self.col_scale, trans=1,
                                      check_finite=False) / self.row_scale
 
+    def transpose_inverse(self, v):
+        """The transposed deflated operator's inverse applied to v: A^-T v (whereas
+        :meth:`apply_inverse_transpose` is R^-2 A^-T C^-2 v, R and C the row and column
+        scales: the transpose of the equilibrated matrix's inverse, in A's variables)."""
+        return scipy.linalg.lu_solve(self.lu, v * self.col_scale, trans=1,
+                                     check_finite=False) * self.row_scale
+
+    # this shape's own inverses, for the inverse iteration of :func:`equalise_pressures`
+    inverse = apply_inverse
+    inverse_transpose = apply_inverse_transpose
+
     def solve(self, rhs, max_refinement=3):
         """Solve the deflated system for the velocity ``rhs`` = [u_r; u_z] at the nodes.
 
@@ -190,6 +206,49 @@ class PreconditionedResistance:
 
     def apply_inverse_transpose(self, v):
         return self.preconditioner.apply_inverse_transpose(v)
+
+    def rmatvec(self, v):
+        """The transpose of the deflated operator applied to v."""
+        return self.S.T @ v + self.alpha * self.weights * self.normal * np.dot(self.normal, v)
+
+    def inverse(self, v):
+        """This shape's deflated operator's inverse applied to v, as
+        :meth:`ResistanceOperator.inverse` (GMRES preconditioned by the nearby shape's LU;
+        this shape's LU, ``fallback``, if GMRES does not converge).  Unlike
+        :meth:`apply_inverse` it resolves this shape's own near-null modes: on a thin
+        neck (singular value ~2e-13 at r = 0.0017) the preconditioner's modes, of a shape
+        1e-8 away, are not near-null here (gain ~2e-7; studies/stall_diagnosis.py)."""
+        return self._exact(v, False)
+
+    def inverse_transpose(self, v):
+        """As :meth:`ResistanceOperator.inverse_transpose` for this shape (the
+        preconditioner's row and column scales, which depend on the entries' magnitudes
+        only)."""
+        p = self.preconditioner
+        return self._exact(v / p.col_scale ** 2, True) / p.row_scale ** 2
+
+    def _exact(self, v, transpose):
+        if self.fallback is None:
+            p = self.preconditioner
+            matvec, precondition = ((self.rmatvec, p.transpose_inverse) if transpose
+                                    else (self.matvec, p.apply_inverse))
+            x, _ = _gmres_right(matvec, precondition, v, INVERSE_RTOL, self.max_iter)
+            # a near-null solve's residual has a rounding floor of ~eps |A| |x| (up to
+            # 2e-2 of |v| for the LU at r = 0.0017): the test is on the backward error
+            if self._backward_error(v, matvec(x), x) <= INVERSE_BACKWARD_ERROR:
+                return x
+            self.fallback = ResistanceOperator(self.mer, self.S)
+        f = self.fallback
+        if transpose:
+            return f.transpose_inverse(v)
+        return f.inverse(v)
+
+    def _backward_error(self, v, Ax, x):
+        """||v - A x|| / (||A||_F ||x|| + ||v||), 2-norms."""
+        if getattr(self, "_norm", None) is None:
+            self._norm = np.sqrt(np.sum(self.S * self.S)) + self.alpha * np.linalg.norm(
+                self.normal) * np.linalg.norm(self.weights * self.normal)
+        return np.linalg.norm(v - Ax) / (self._norm * np.linalg.norm(x) + np.linalg.norm(v))
 
     def solve(self, rhs):
         """As :meth:`ResistanceOperator.solve`: (density, iterations, residual)."""
@@ -338,12 +397,14 @@ def equalise_pressures(op, mer, t, neck_ratio=NECK_RATIO, inverse_steps=2,
     z2 = np.concatenate([mer.z.ravel(), mer.z.ravel()])
     # the uniform normal traction beyond each neck, then inverse iteration toward the
     # near-null right singular vectors (their singular values are well separated from the
-    # rest: a factor ~180 at r = 0.0072)
+    # rest: a factor ~180 at r = 0.0072, ~5000 at r = 0.0017), by this shape's own
+    # inverses: a preconditioner's near-null modes are not this shape's
+    # (:meth:`PreconditionedResistance.inverse`)
     modes = []
     for zn in necks:
         v = np.where(z2 > zn, normal, 0.0)
         for _ in range(inverse_steps):
-            v = op.apply_inverse(op.apply_inverse_transpose(v))
+            v = op.inverse(op.inverse_transpose(v))
             v /= np.linalg.norm(v)
         modes.append(v)
     solution_gain = np.linalg.norm(op.matvec(t)) / np.linalg.norm(t)
