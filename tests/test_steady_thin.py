@@ -91,6 +91,34 @@ def test_thin_tether_settings_give_the_same_state(pear):
     assert thin.info["compartments"] == 1 and thin.info["residual"] < 1e-7
 
 
+def test_outer_iteration_accepts_in_the_tractions_noise_band(pear, monkeypatch):
+    # the traction of every iterate carries a rounding error of 3e-7 of its maximum, of
+    # alternating sign, along a mode that moves no shape (a uniform normal traction,
+    # which the pressure absorbs; on the thinnest tethers, r ~ 0.001, the tube's
+    # near-null modes keep the traction change at 1e-7 to 1e-6 so): the traction change
+    # then never falls below 1e-7, and the outer iteration must still accept once U has
+    # settled, with an exact inner solve, instead of spinning to max_outer
+    st, prev = pear
+    guess = cont.predict(st, prev, "bond", 110.0)
+    settings = replace(state.SteadySettings(), **THIN, tol=1e-8)
+    clean = solve.solve_state(0.93, 110.0, seed=guess, settings=settings)
+    exact = solve.rigid_traction_at_nodes
+    calls = [0]
+
+    def noisy(mesh, X, *args, **kwargs):
+        t_n, t_tau, *rest = exact(mesh, X, *args, **kwargs)
+        calls[0] += 1
+        scale = 3e-7 * max(np.max(np.abs(t_n)), np.max(np.abs(t_tau)))
+        return (t_n + (-1) ** calls[0] * scale, t_tau, *rest)
+
+    monkeypatch.setattr(solve, "rigid_traction_at_nodes", noisy)
+    s = solve.solve_state(0.93, 110.0, seed=guess, settings=settings)
+    changes = [h["traction_change"] for h in s.info["history"]]
+    assert min(changes) > 1e-7          # the noise band the test is about
+    assert s.info["outer_iterations"] < 20
+    assert abs(s.velocity / clean.velocity - 1) < 1e-8
+
+
 @pytest.fixture(scope="module")
 def tethered():
     """(0.93, 380), (0.93, 400) with the thin-tether settings, and (0.93, 440) (~1 min)."""

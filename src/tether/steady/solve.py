@@ -108,6 +108,11 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
         t0 = time.perf_counter()
         # inexact inner solves: no need to converge the shape far below the outer error
         inner_tol = max(settings.newton_tol, 1e-3 * last_change)
+        if settings.rounding_floors and last_change < 1e2 * settings.tol:
+            # in the noise band of the acceptance tests below the inner solve is exact:
+            # on the thinnest tethers (r ~ 0.001) rounding keeps the traction change at
+            # 1e-7 to 1e-6, 1e-3 of which would never count as exact
+            inner_tol = min(inner_tol, 1e-2 * settings.tol)
         floor = 1e3 * settings.newton_tol if settings.rounding_floors else None
         try:
             X_new, its, nres = problem.newton(X, tvec[:Pn].reshape(mesh.nodes.shape),

@@ -58,9 +58,10 @@ class SteadySettings:
     frozen_homotopy: bool = False
     # convergence tests that know the rounding floors of thin tethers: the inner Newton
     # stops when full steps below 1e3 newton_tol no longer halve its residual; an inner
-    # solve 100 times tighter than tol counts as exact for the outer acceptance (without
-    # it, a traction change stagnating above tol keeps the inner tolerance inexact and the
-    # stagnation test never applies)
+    # solve 100 times tighter than tol counts as exact for the outer acceptance, and once
+    # the traction change is below 1e2 tol (the acceptance's noise band) the inner solve
+    # is made that tight (without it, a traction change stagnating above tol keeps the
+    # inner tolerance inexact and the stagnation test never applies)
     rounding_floors: bool = False
 
 
