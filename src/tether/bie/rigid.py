@@ -217,7 +217,7 @@ class PreconditionedResistance:
         this shape's LU, ``fallback``, if GMRES does not converge).  Unlike
         :meth:`apply_inverse` it resolves this shape's own near-null modes: on a thin
         neck (singular value ~2e-13 at r = 0.0017) the preconditioner's modes, of a shape
-        1e-8 away, are not near-null here (gain ~2e-7; studies/stall_diagnosis.py)."""
+        1e-8 away, are not near-null here (gain ~2e-7; docs/theory.md, "Thin tethers")."""
         return self._exact(v, False)
 
     def inverse_transpose(self, v):
