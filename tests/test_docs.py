@@ -254,6 +254,7 @@ BENCHMARK_SETTINGS = {
     "0.97", "300", "490", "200", "0.05",  # cases (Delta, Bo), aspect ratio, T of 4a
     "1e-5", "1e-6", "1e-10", "1e-12", "2,000", "352", "1056",  # tolerances, targets, sizes
     "1.0e-17",  # the floor at which a drag error is printed
+    "0.93", "1.3", "1.5", "3500", "5000",  # the range's chains: Delta, listed Bo (5b)
 }
 
 
