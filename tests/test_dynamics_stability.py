@@ -28,6 +28,7 @@ def test_the_pear_is_stable_and_its_spectrum_converges(pear, pear_spectrum):
     assert np.allclose(coarse[:3], lam[:3], rtol=1e-2)
 
 
+@pytest.mark.slow
 def test_the_slowest_mode_sets_the_relaxation_of_the_time_stepper(pear, pear_spectrum):
     """From the stationary state at Bo = 110 put at Bo = 100, the panel stepper relaxes to
     the Bo = 100 state with the e-folding time -1 / lambda_slow of the linearisation."""

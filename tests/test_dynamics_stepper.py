@@ -22,6 +22,7 @@ def run(delta, bond, t_end, settings, mesh_X=None):
     return ps
 
 
+@pytest.mark.slow
 def test_bdf2_converges_at_second_order_in_time():
     """Fixed steps h, h/2, h/4 from the prolate spheroid (no mesh change in the window):
     the differences of U and of the shape between successive runs fall as h^2."""
@@ -45,6 +46,7 @@ def test_area_and_volume_are_kept_and_the_dilation_vanishes_with_h():
     assert abs(fine.diagnostics[-1]["dilation"]) < 0.2 * abs(ps.diagnostics[-1]["dilation"])
 
 
+@pytest.mark.slow
 def test_without_gravity_the_bending_energy_decreases():
     """Bo = 0: the prolate spheroid relaxes toward its Helfrich shape; the energy
     2 Int H^2 dA falls monotonically and the vesicle does not move."""
@@ -75,6 +77,7 @@ def test_a_stationary_state_stays_and_is_detected(pear_continuation):
     assert ps.diagnostics[-1]["comoving"] < 1e-8 * abs(state.velocity)
 
 
+@pytest.mark.slow
 def test_agrees_with_the_fourier_grid_stepper_from_the_prolate_shape():
     """The first 0.004 time units of Fig. 1's case: two discretisations, two steppers, the
     same centroid velocity to 2e-4 relative (both at their error tolerances)."""

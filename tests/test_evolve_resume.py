@@ -60,6 +60,7 @@ def test_read_checkpoint_names_the_file():
     assert read_checkpoint("c.h5", lambda p: p * 2) == "c.h5c.h5"
 
 
+@pytest.mark.slow
 def test_panel_run_resumed_after_a_cap_ends_where_the_uninterrupted_run_ends(tmp_path, capsys):
     case = ["evolve", "--delta", "0.93", "--bo", "100", "--discretisation", "panels",
             "--t-end", "0.002", "--quiet", "--threads", "1"]

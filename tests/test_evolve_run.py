@@ -94,6 +94,7 @@ def _fixed_step_errors(t_end, steps, reference_steps, **settings):
     return hs, err
 
 
+@pytest.mark.slow
 def test_temporal_order_of_ros2_is_two():
     # larger steps, h >= t_end/8, show the order reduction of W-methods on stiff problems:
     # local orders 1.6-1.8; the asymptotic range starts near h = t_end/16
@@ -103,6 +104,7 @@ def test_temporal_order_of_ros2_is_two():
     assert err[-1] < 1e-6
 
 
+@pytest.mark.slow
 def test_temporal_order_of_ros34pw2_is_three():
     # the same problem (deflation off: with it W changes every deflate_every steps, which
     # keeps the order but makes the error constant depend on the step count)

@@ -179,6 +179,7 @@ def test_cli_bad_seed_is_an_input_error(tmp_path):
 
 
 # ------------------------------------------------------------------ (f) seeds
+@pytest.mark.slow
 def test_continuation_from_a_seed_file_reproduces_the_direct_path(tmp_path, bo100):
     direct, _ = bo100
     st60, _ = cont.continuation(0.93, 60.0)
