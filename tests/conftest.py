@@ -7,8 +7,8 @@ threads each on two cores spin against each other).  Numba kernels are cached on
 (cache=True): on a fresh checkout the controller compiles them once, before the workers
 start, instead of every worker and every workflow job compiling them at the same time.
 The longest files are scheduled first, the reduced workflow run (tests/test_pipeline.py)
-before all, so that the other worker fills the time it leaves free; the pear that six files
-start from is computed once for all workers (``pear_continuation``).
+before all, so that the other worker fills the time it leaves free; the pear that seven
+files start from is computed once for all workers (``pear_continuation``).
 """
 import fcntl
 import os
@@ -101,7 +101,7 @@ def rng():
 @pytest.fixture(scope="session")
 def pear_continuation(tmp_path_factory, worker_id):
     """The pickled (state, path) of :func:`tether.steady.continuation.continuation` to
-    (Delta, Bo) = (0.93, 100) from Bo = 0, the pear that six test files start from:
+    (Delta, Bo) = (0.93, 100) from Bo = 0, the pear that seven test files start from:
     computed by the first worker that asks, under a lock in the directory the workers
     share, and read by the others.  Unpickle it (``pickle.loads``) for a copy of its own."""
     from tether.steady.continuation import continuation
