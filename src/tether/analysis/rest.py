@@ -42,14 +42,15 @@ def read(path):
     return attrs, hist
 
 
-def end_state(run, steady):
-    """Rows (quantity, run, steady, relative difference, target, met)."""
+def end_state(run, steady, targets=TARGETS, run_key="run"):
+    """Rows (quantity, ``run_key``: the run's value, steady, relative difference, target,
+    met), one per quantity of ``targets`` ({attribute: relative target})."""
     rows = []
-    for k, target in TARGETS.items():
+    for k, target in targets.items():
         a, b = float(run[k]), float(steady[k])
         diff = abs(a / b - 1.0)
-        rows.append(dict(quantity=k, run=a, steady=b, relative_difference=diff,
-                         target=target, met=bool(diff <= target)))
+        rows.append({"quantity": k, run_key: a, "steady": b, "relative_difference": diff,
+                     "target": target, "met": bool(diff <= target)})
     return rows
 
 

@@ -28,6 +28,7 @@ and the e-folding time of its decay from a log-linear fit over the last 30 time 
 import numpy as np
 
 from ..analysis.markdown import markdown_table
+from ..analysis.rest import end_state
 from ..analysis.relaxation import e_folding_time
 from ..steady.files import read_attrs
 from ..version import code_version
@@ -69,13 +70,7 @@ def target_rows(ev, st, targets=TARGETS):
     """One row per quantity of ``targets`` ({attribute: relative target}): its value in the
     run's attributes ``ev`` and the state's ``st``, their relative difference, and whether
     that meets the target."""
-    rows = []
-    for name, target in targets.items():
-        a, b = float(ev[name]), float(st[name])
-        rel = abs(a / b - 1.0)
-        rows.append(dict(quantity=name, evolve=a, steady=b, relative_difference=rel,
-                         target=target, met=bool(rel <= target)))
-    return rows
+    return end_state(ev, st, targets, run_key="evolve")
 
 
 def compare(evolve_path, steady_path):
