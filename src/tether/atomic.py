@@ -71,13 +71,15 @@ def writability_problem(directory):
     return None
 
 
+def write_text(path, text):
+    """Write ``text`` to ``path`` atomically (:func:`atomic_output`)."""
+    with atomic_output(path) as tmp:
+        Path(tmp).write_text(text)
+
+
 def write_json_and_markdown(result, json_path, md_path=None, markdown=None):
     """Write ``result`` as JSON (indent 1) to ``json_path`` and, given ``md_path``, the page
     ``markdown(result)`` to ``md_path``, each atomically (the JSON first)."""
-    text = json.dumps(result, indent=1)
-    with atomic_output(json_path) as tmp:
-        Path(tmp).write_text(text)
+    write_text(json_path, json.dumps(result, indent=1))
     if md_path:
-        page = markdown(result)
-        with atomic_output(md_path) as tmp:
-            Path(tmp).write_text(page)
+        write_text(md_path, markdown(result))

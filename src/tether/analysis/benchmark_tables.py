@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..atomic import atomic_output
+from ..atomic import write_text
 from .markdown import finite, markdown_table
 
 __all__ = ["RENDERERS", "blas_threads", "exact_jacobian_probe", "fig1_diagnosis",
@@ -332,9 +332,7 @@ def main(argv=None):
     missing = [i for i in a.inputs if not Path(i).is_file()]
     if missing:
         p.error(f"inputs: no such file: {', '.join(missing)}")
-    text = render(a.name, a.inputs)
-    with atomic_output(a.out) as tmp:
-        Path(tmp).write_text(text)
+    write_text(a.out, render(a.name, a.inputs))
     return 0
 
 

@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from ..atomic import atomic_output
+from ..atomic import write_text
 
 # tether_length_model pairs with the R2 of its column: the model's cylinder is what is left
 # between the mother's sphere and the daughter's sphere of that radius
@@ -175,11 +175,6 @@ def run(table, min_aspect=5.0, n_boot=2000, seed=1):
         "gamma_balance_range": [float(balance.min()), float(balance.max())],
         "laplace_daughter": laplace_check(df),
     }
-
-
-def write_text(path, text):
-    with atomic_output(path) as tmp:
-        tmp.write_text(text)
 
 
 def tex_macros(res):

@@ -46,7 +46,7 @@ from scipy.interpolate import (CloughTocher2DInterpolator, LinearNDInterpolator,
                                RBFInterpolator)
 from scipy.spatial import Delaunay, QhullError
 
-from ..atomic import atomic_output
+from ..atomic import atomic_output, write_text
 from . import fit
 from .markdown import markdown_table
 
@@ -889,11 +889,6 @@ def _seconds(t):
 
 
 # ------------------------------------------------------------------ command line
-
-def write_text(path, text):
-    with atomic_output(path) as tmp:
-        tmp.write_text(text)
-
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description="leave-one-out accuracy of the inference of "
