@@ -4,6 +4,7 @@ import re
 
 import pandas as pd
 
+from doc_numbers import unchecked_numbers
 from workflow_helpers import ROOT
 
 FULL = ROOT / "data" / "full"
@@ -262,8 +263,6 @@ def test_benchmarks_prose_quotes_only_settings_and_checked_numbers():
     """Outside its include blocks and code spans, sections 1-5 of BENCHMARKS.md quote a
     number only if it is a setting (BENCHMARK_SETTINGS) or one that a test above checks
     against its file: a new measured number needs its own check."""
-    from tether.analysis.markdown import INCLUDE
-
     table = pd.read_csv(FULL / "tables" / "stationary.csv")
     runtime = pd.read_csv(ROOT / "benchmarks" / "records" / "runtime.csv")
     fig1 = pd.read_csv(ROOT / "benchmarks" / "records" / "evolve_fig1.tsv", sep="\t")
@@ -281,8 +280,4 @@ def test_benchmarks_prose_quotes_only_settings_and_checked_numbers():
                                       table.force_balance_error.abs().max(),
                                       table.force_balance_error.abs().median()))}
     text = (ROOT / "BENCHMARKS.md").read_text()
-    prose = re.sub(r"`[^`]*`", "", INCLUDE.sub("", text[:text.index("## 6. ")]))
-    numbers = {m.group(0) for m in
-               re.finditer(r"(?<![\w.])\d[\d,]*(?:\.\d+)?(?:e[-+]?\d+)?(?!\w)", prose)}
-    numbers = {n.rstrip(",") for n in numbers}
-    assert numbers - BENCHMARK_SETTINGS - checked == set()
+    assert unchecked_numbers(text[:text.index("## 6. ")], BENCHMARK_SETTINGS, checked) == set()
