@@ -47,6 +47,15 @@ def test_state_lambdas_is_the_force_balance_of_each_state():
     assert lam.lambda_state.iloc[0] == pytest.approx(expect, rel=1e-14)
 
 
+def test_lambda_by_aspect_bins_close_on_the_left_and_the_last_is_open():
+    lam = pd.DataFrame(dict(aspect_ratio=[5.0, 39.9, 40.0, 999.0, 1000.0, 3697.0],
+                            lambda_state=[0.1, 0.3, 0.5, 0.7, 0.8, 0.9]))
+    bins = asymptotics.lambda_by_aspect(lam)
+    assert list(bins) == ["5-40", "40-200", "200-1000", ">= 1000"]
+    assert [b["n"] for b in bins.values()] == [2, 1, 1, 2]
+    assert [b["median"] for b in bins.values()] == pytest.approx([0.2, 0.5, 0.7, 0.85])
+
+
 def test_onset_table_reads_brackets_and_the_absence_of_a_tether(tmp_path):
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     rows = pd.DataFrame(dict(delta=1.5, bo=[0.0, 80.0, 100.0, 105.0], stage="sweep",

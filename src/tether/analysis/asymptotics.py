@@ -125,6 +125,21 @@ def joined(tables):
     return df.drop_duplicates(subset=["delta", "bo"], keep="first").reset_index(drop=True)
 
 
+ASPECT_BIN_EDGES = (5, 40, 200, 1000)
+
+
+def lambda_by_aspect(lam, edges=ASPECT_BIN_EDGES):
+    """Count and median of the states' lambda in bins of L/(2r): [e_i, e_i+1) labelled
+    "e_i-e_i+1", and the last bin open, [e_n, inf) labelled ">= e_n"."""
+    bounds = list(zip(edges, list(edges[1:]) + [np.inf]))
+    out = {}
+    for lo, hi in bounds:
+        inside = (lam.aspect_ratio >= lo) & (lam.aspect_ratio < hi)
+        label = f">= {lo:g}" if np.isinf(hi) else f"{lo:g}-{hi:g}"
+        out[label] = dict(n=int(inside.sum()), median=float(lam.lambda_state[inside].median()))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out")
@@ -143,11 +158,7 @@ def main(argv=None):
         aspect_range=[float(by.aspect_ratio.min()), float(by.aspect_ratio.max())],
         max=float(lam.lambda_state.max()),
         at_max_aspect=float(by.lambda_state.iloc[-1]),
-        by_aspect={f"{lo:g}-{hi:g}": dict(
-            n=int(((lam.aspect_ratio >= lo) & (lam.aspect_ratio < hi)).sum()),
-            median=float(lam.lambda_state[(lam.aspect_ratio >= lo)
-                                          & (lam.aspect_ratio < hi)].median()))
-            for lo, hi in ((5, 40), (40, 200), (200, 1000), (1000, 1e9))})
+        by_aspect=lambda_by_aspect(lam))
     res["tables"] = list(args.tables)
     with atomic_output(args.out) as tmp:
         Path(tmp).write_text(json.dumps(res, indent=1))
