@@ -61,6 +61,7 @@ localrules:
     infer_loo,
     fig_inference_loo,
     paper,
+    numbers,
     science_digests,
 
 
@@ -74,6 +75,7 @@ rule all:
         expand(f"{OUT}/figures/{{name}}.pdf", name=FIGURES),
         f"{OUT}/fit/lambda.json",
         f"{OUT}/tables/stationary.csv",
+        f"{OUT}/paper/numbers.json",
         f"{OUT}/runtime/runtime.csv",
         [f"{OUT}/paper/reproduction.md"] if FIG1["enabled"] else [],
         f"{OUT}/digests.json",

@@ -6,6 +6,7 @@ SCIENCE_OUTPUTS = (
     STATES
     + ([f"{OUT}/evolve/fig1.h5"] if FIG1["enabled"] else [])
     + [f"{OUT}/tables/stationary.csv", f"{OUT}/fit/lambda.json", f"{OUT}/paper/lambda.tex",
+       f"{OUT}/paper/numbers.json", f"{OUT}/paper/numbers.tex",
        f"{OUT}/tables/inference_loo.csv", f"{OUT}/fit/inference_loo.json"]
     + expand(f"{OUT}/figures/{{name}}.{{ext}}", name=FIGURES, ext=["pdf", "png"])
     + ([f"{OUT}/paper/reproduction.md"] if FIG1["enabled"] else [])

@@ -52,3 +52,29 @@ rule paper_benchmarks:
         "python paper/build_benchmarks.py {output} {input.bie} {input.steady_wp} "
         "{input.evolve_wp} {input.hard} {input.diagnosis} {params.long_time} "
         "--stability {input.stability} --schemes {input.schemes} 2> {log}"
+
+
+# the optional results read by rule numbers: those of the targets rest, stability and
+# benchmarks, read if present (as for the write-up), not inputs
+BIE_WP = f"{OUT}/benchmarks/bie_work_precision.csv"
+
+
+rule numbers:
+    """The run's headline numbers, each with its printed form and its file, and their macros."""
+    input:
+        fit=f"{OUT}/fit/lambda.json",
+        table=f"{OUT}/tables/stationary.csv",
+    output:
+        json=committed(f"{OUT}/paper/numbers.json"),
+        tex=committed(f"{OUT}/paper/numbers.tex"),
+    params:
+        rest=f"--rest {REST_STATUS}" if os.path.exists(REST_STATUS) else "",
+        spectra=f"--spectra {STABILITY_JSON}" if os.path.exists(STABILITY_JSON) else "",
+        bie=f"--bie {BIE_WP}" if os.path.exists(BIE_WP) else "",
+    log:
+        f"{LOGS}/numbers.log",
+    conda:
+        ENV
+    shell:
+        "python paper/build_numbers.py {output.json} {output.tex} {input.fit} {input.table} "
+        "{params.rest} {params.spectra} {params.bie} 2> {log}"

@@ -1,6 +1,6 @@
-"""The headline numbers quoted in README.md are those of the committed generated files."""
+"""The numbers quoted in README.md and BENCHMARKS.md are those of the committed generated
+files and records (README.md's run results: tests/test_docs_numbers.py)."""
 import json
-import re
 
 import pandas as pd
 
@@ -8,25 +8,6 @@ from doc_numbers import unchecked_numbers
 from workflow_helpers import ROOT
 
 FULL = ROOT / "data" / "full"
-
-
-def test_readme_lambda_is_the_committed_fit():
-    fit = json.loads((FULL / "fit" / "lambda.json").read_text())
-    readme = (ROOT / "README.md").read_text()
-    m = re.search(r"\*\*lambda = ([0-9.]+) \[([0-9.]+), ([0-9.]+)\]\*\* \(95 % bootstrap, "
-                  r"(\d+) states\)", readme)
-    assert m, "the lambda headline is missing from README.md"
-    assert [float(v) for v in m.groups()[:3]] == [round(fit[k], 3) for k in
-                                                   ("lambda", "ci_low", "ci_high")]
-    assert int(m.group(4)) == fit["n_states"]
-    paper = fit["fits"]["paper_range"][f"{fit['definitions']['length']}|"
-                                       f"{fit['definitions']['daughter_radius']}"]
-    assert f"{paper['value']:.3f} [{paper['ci_low']:.3f}, {paper['ci_high']:.3f}]" in readme
-    assert "2 r^2 gamma_j in [" in readme
-    table = pd.read_csv(FULL / "tables" / "stationary.csv")
-    tethered = table[table.has_tether.astype(bool)]
-    balance = 2 * tethered.tether_radius ** 2 * tethered.junction_tension
-    assert f"[{balance.min():.3f}, {balance.max():.3f}] over {len(tethered)}" in readme
 
 
 def test_tex_macros_carry_the_same_headline():
@@ -97,48 +78,6 @@ def test_every_included_generated_file_is_quoted_as_it_is():
                               "<!-- end of the included file -->", ROOT)
              != f"<!-- include {path} -->\n{text}<!-- end of the included file -->"]
     assert not stale, f"rerun python -m tether.analysis.markdown on: {stale}"
-
-
-def test_readme_results_table_quotes_the_committed_table():
-    table = pd.read_csv(FULL / "tables" / "stationary.csv")
-    tethered = table[table.has_tether.astype(bool)]
-    readme = " ".join((ROOT / "README.md").read_text().split())
-    g2 = 2 * tethered.daughter_radius_pole ** 2 * tethered.daughter_tension
-    assert (f"2 R2^2 gamma2 (rear-pole R2) in [{g2.min():.2f}, {g2.max():.2f}]: negative in "
-            f"{int((g2 < 0).sum())} of {len(tethered)} states") in readme
-    assert (f"L/(2r) up to {tethered.aspect_ratio.max():.0f}, r down to "
-            f"{tethered.tether_radius.min():.4f}") in readme
-    assert (f"every chain (Delta {table.delta.min():g}-{table.delta.max():g}, Bo "
-            f"{table.bo.min():g}-{table.bo.max():g})") in readme
-    assert (f"the {len(table)} stationary states of {table.delta.nunique()} continuation "
-            "chains") in readme
-
-
-def fig1_row(status, spectra):
-    """The README's Fig. 1 cell, from the run to rest's status and the stability study."""
-    rows = {r["quantity"]: r for r in status["end_state"]}
-    shape = max(rows[k]["relative_difference"]
-                for k in ("tether_radius", "tether_length", "daughter_radius"))
-    case = next(c for c in spectra["cases"]
-                if (c["delta"], c["bo"]) == (status["delta"], status["bo"]))
-    verdict = "converged" if case["convergence"]["converged"] else "not converged"
-    passes = ("passes the stationarity test" if status["stationary"] else
-              "has not passed the stationarity test")
-    return (f"the tether forms by t ~ 0.1; on the collocation panels the run from the "
-            f"prolate shape {passes} at t = {status['final_time']:.4g} after "
-            f"{status['steps']} steps, its U within "
-            f"{rows['velocity']['relative_difference']:.1e} of tether steady's and r, L, R2 "
-            f"within {shape:.1e}; it closes in with an e-folding time of "
-            f"{status['closing_in']['velocity_gap_efold']:.4g}, the slowest mode of the "
-            f"linearisation has -1/lambda = {-1.0 / case['slowest'][0]:.4g} ({verdict} to "
-            f"1 % over {len(case['rows'])} resolutions)")
-
-
-def test_readme_fig1_row_quotes_the_run_to_rest_and_the_stability_study():
-    status = json.loads((FULL / "evolve" / "fig1_rest_status.json").read_text())
-    spectra = json.loads((FULL / "stability" / "spectra.json").read_text())
-    readme = " ".join((ROOT / "README.md").read_text().split())
-    assert fig1_row(status, spectra) in readme, fig1_row(status, spectra)
 
 
 def test_the_run_to_rest_cost_is_the_committed_record():

@@ -4,8 +4,9 @@ One run (a fixture with scope="session") from an empty copy of the workflow, kil
 SIGKILL at a random point and recovered with the README's commands. The tests check that
 the kill left no half-written output and that the recovery kept every state Snakemake had
 reported finished; that the run wrote the committed reference bytes (data/ci/digests.json:
-every state less its timings, the table, the fit, the figures;
-data/ci/tables/stationary.csv and data/ci/fit/lambda.json themselves); its lambda against
+every state less its timings, the table, the fit, the numbers, the figures;
+data/ci/tables/stationary.csv, data/ci/fit/lambda.json and data/ci/paper/numbers.json
+themselves); its lambda against
 the paper and the committed full run; that a figure is rebuilt from the cache alone; and,
 on copies of the run, that a damaged state and a damaged Fig. 1 run file are set aside and
 computed again, and that a failed job leaves the committed outputs in place. Slow: about
@@ -13,7 +14,8 @@ computed again, and that a failed job leaves the committed outputs in place. Slo
 
 After a change of the numerics or of the figures, the reference is that of a new run:
 ``snakemake --cores 2 --configfile config/ci.yaml`` in a clean checkout, then commit
-data/ci/digests.json, data/ci/tables/stationary.csv and data/ci/fit/lambda.json.
+data/ci/digests.json, data/ci/tables/stationary.csv, data/ci/fit/lambda.json and
+data/ci/paper/numbers.json.
 """
 import json
 import os
@@ -124,15 +126,17 @@ def test_the_run_writes_the_committed_science_bytes(reduced_run):
     written = json.loads((out / "digests.json").read_text())
     # the digests file says what the outputs hold: recomputed here from the files
     assert written == run_digests(out, [out / k for k in written])
-    # every state, the table, the fit JSON and its macros, four figures as PDF and PNG,
-    # and the inference's leave-one-out table, summary and figure (PDF and PNG)
-    assert len(written) == N_STATES + 3 + 8 + 4, sorted(written)
+    # every state, the table, the fit JSON and its macros, the numbers and their macros,
+    # four figures as PDF and PNG, and the inference's leave-one-out table, summary and
+    # figure (PDF and PNG)
+    assert len(written) == N_STATES + 3 + 2 + 8 + 4, sorted(written)
     reference = json.loads((ROOT / RUN / "digests.json").read_text())
     differ = sorted(k for k in set(written) | set(reference)
                     if written.get(k) != reference.get(k))
     assert not differ, (f"these outputs differ from the committed data/ci/digests.json: "
                         f"{differ} (see this module's docstring)")
-    for committed in ("tables/stationary.csv", "fit/lambda.json", "digests.json"):
+    for committed in ("tables/stationary.csv", "fit/lambda.json", "paper/numbers.json",
+                      "digests.json"):
         assert (out / committed).read_bytes() == (ROOT / RUN / committed).read_bytes()
 
 

@@ -1,0 +1,190 @@
+"""Every number that README.md, BENCHMARKS.md sections 6-8 and the pages of docs/ below quote
+from a run is the printed form of a number of the run's data/<run>/paper/numbers.json
+(tether.analysis.numbers), a value of a timing record of benchmarks/records/, or lies in
+an include block of a generated file (checked verbatim by tests/test_docs.py).
+
+Each page has phrases with the names of the numbers it quotes ({name}, from the full run;
+{ci.name} from the reduced run; {record.name} from a timing record): the phrase, with the
+number formatted from its value by its format, must be in the page.  And the page's prose
+(tests/doc_numbers.py) quotes no other number than those and its listed settings."""
+import json
+import math
+import re
+import string
+
+import pandas as pd
+import pytest
+
+from doc_numbers import prose_numbers, unchecked_numbers
+from workflow_helpers import ROOT
+
+
+def run_numbers(run):
+    """{name: printed form} of data/<run>/paper/numbers.json, each formatted from its value
+    (so that a changed value is a changed printed form)."""
+    numbers = json.loads((ROOT / "data" / run / "paper" / "numbers.json").read_text())
+    return {k: (("yes" if v["value"] else "no") if isinstance(v["value"], bool)
+                else format(v["value"], v["format"])) for k, v in numbers.items()}
+
+
+def _records():
+    """{name: printed form} of the timing records of benchmarks/records/ that pages quote."""
+    records = ROOT / "benchmarks" / "records"
+    clone = dict(line.split() for line in (records / "fresh_clone.txt").read_text().splitlines()
+                 if line and not line.startswith(("#", " ", "(")))
+    rest = pd.read_csv(records / "evolve_fig1_rest.tsv", sep="\t")
+    suite = (records / "test_suite.txt").read_text()
+    suite_values = dict(re.findall(r"^(pytest_(?:cpu_)?seconds|pip_install_seconds) (\S+)$",
+                                   suite, re.M))
+    slurm = (records / "slurm_reduced.txt").read_text()
+    runs = {name: re.search(rf"^{name}: (\d+) s wall", slurm, re.M).group(1)
+            for name in ("local", "slurm", "slurm-ungrouped")}
+    jobs = {name: re.search(rf"^{name}: (\d+) SLURM jobs submitted", slurm, re.M).group(1)
+            for name in ("slurm", "slurm-ungrouped")}
+    load = {name: re.search(rf"^== {cmd} \(load: (\S+) ", slurm, re.M).group(1)
+            for name, cmd in (("local", "local run: snakemake --cores 2"),
+                              ("slurm", "slurm run: snakemake --profile profiles/slurm"),
+                              ("ungrouped", "slurm-ungrouped run: snakemake --profile "
+                                            "profiles/slurm"))}
+    chains = pd.read_csv(records / "runtime.csv").groupby("delta").cpu_seconds.sum()
+    return {
+        "pip_install_seconds": clone["pip_install_seconds"],
+        "snakemake_seconds": f"{int(clone['snakemake_cores_2_seconds']):,}",
+        "snakemake_jobs": clone["snakemake_jobs"],
+        "rest_wall_seconds": f"{rest.s.iloc[0]:,.0f}",
+        "test_suite_cpu_seconds": suite_values["pytest_cpu_seconds"],
+        "test_suite_seconds": suite_values["pytest_seconds"],
+        "test_suite_pip_seconds": suite_values["pip_install_seconds"],
+        "slurm_local_seconds": runs["local"], "slurm_grouped_seconds": runs["slurm"],
+        "slurm_ungrouped_seconds": runs["slurm-ungrouped"],
+        "slurm_grouped_jobs": jobs["slurm"], "slurm_ungrouped_jobs": jobs["slurm-ungrouped"],
+        "slurm_local_load": f"{float(load['local']):.1f}",
+        "slurm_grouped_load": f"{float(load['slurm']):.1f}",
+        "slurm_ungrouped_load": f"{float(load['ungrouped']):.1f}",
+        "chain_cpu_seconds_min": f"{chains.min():.0f}",
+        "chain_cpu_minutes_max": f"{math.ceil(chains.max() / 60)}",
+    }
+
+
+class _Scope:
+    def __init__(self, values):
+        self.__dict__.update(values)
+
+
+def values():
+    """The names a phrase may use: the full run's numbers, ci.* and record.*."""
+    return {**run_numbers("full"), "ci": _Scope(run_numbers("ci")),
+            "record": _Scope(_records())}
+
+
+def fill(phrase, names):
+    """``phrase`` with its {name} fields formatted; the printed forms it used."""
+    used = [field for _, field, _, _ in string.Formatter().parse(phrase) if field]
+    printed = []
+    for field in used:
+        scope, _, name = field.rpartition(".")
+        printed.append(getattr(names[scope], name) if scope else names[name])
+    return phrase.format(**names), printed
+
+
+def flat(text):
+    return " ".join(text.split())
+
+
+def section(text, start, end=None):
+    """The text of BENCHMARKS.md from the heading ``start`` to the heading ``end``."""
+    i = text.index(start)
+    return text[i:text.index(end, i)] if end else text[i:]
+
+
+def benchmarks_section_8(text):
+    """Section 8 less the part that benchmarks/test_suite.py writes from its record (checked
+    verbatim by tests/test_docs.py::test_benchmarks_quote_the_test_suite_record)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("test_suite_script",
+                                                  ROOT / "benchmarks" / "test_suite.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    generated = script.section((ROOT / "benchmarks" / "records" / "test_suite.txt").read_text())
+    part = section(text, "## 8. ")
+    assert generated in part
+    return part.replace(generated, "")
+
+
+# page -> (its text, phrases with the numbers it quotes, settings: numbers that are not a
+# run's results)
+PAGES = {
+    "README.md": (
+        lambda: (ROOT / "README.md").read_text(),
+        [
+            "computes into `data/full/` the {n_states} stationary states of {n_chains} "
+            "continuation chains",
+            "`pip install` {record.pip_install_seconds} s and `snakemake --cores 2` "
+            "{record.snakemake_seconds} s",
+            "({record.rest_wall_seconds} s on one core,",
+            "{record.test_suite_cpu_seconds} CPU-seconds from a fresh clone",
+            "its wall time there, {record.test_suite_seconds} s, on an otherwise idle "
+            "machine, after {record.test_suite_pip_seconds} s of `pip install`",
+            "lambda = {paper_lambda} (83 states)",
+            "**lambda = {lambda} [{lambda_ci_low}, {lambda_ci_high}]** (95 % bootstrap, "
+            "{lambda_n_states} states)",
+            "{lambda_paper_range} [{lambda_paper_range_ci_low}, {lambda_paper_range_ci_high}] "
+            "on the paper's stated range",
+            "2 r^2 gamma_j in [{junction_balance_min}, {junction_balance_max}] over "
+            "{n_tethered} tethered states",
+            "2 R2^2 gamma2 (rear-pole R2) in [{daughter_balance_min}, {daughter_balance_max}]: "
+            "negative in {n_daughter_tension_negative} of {n_tethered} states",
+            "L/(2r) up to {aspect_ratio_max}, r down to {tether_radius_min}",
+            "every chain (Delta {delta_min}-{delta_max}, Bo {bo_min}-{bo_max}) continued",
+            "the run from the prolate shape passes the stationarity test at t = "
+            "{rest_final_time} after {rest_steps} steps, its U within {rest_velocity_gap} of "
+            "tether steady's and r, L, R2 within {rest_shape_gap}; it closes in with an "
+            "e-folding time of {rest_efold}, the slowest mode of the linearisation has "
+            "-1/lambda = {rest_relaxation_time} (converged to 1 % over "
+            "{rest_relaxation_resolutions} resolutions)",
+        ],
+        {
+            "010702", "88", "2013",  # the paper's reference
+            "1", "2", "3", "4", "5", "8", "9",  # figures, equations, a section, the cores
+            "3.10",  # the least Python version
+            "83", "200", "0.02", "4.5",  # the paper's: states, aspect ratio, stated range
+            "95",  # the bootstrap interval's level
+            "5000",  # the range configuration's largest Bo
+        },
+    ),
+}
+
+
+@pytest.fixture(scope="module")
+def names():
+    return values()
+
+
+@pytest.mark.parametrize("page", sorted(PAGES))
+def test_page_quotes_the_numbers_files(page, names):
+    """Each phrase, its numbers printed from numbers.json or the records, is in the page."""
+    text, phrases, _ = PAGES[page]
+    page_text = flat(text())
+    missing = [filled for filled, _ in (fill(p, names) for p in phrases)
+               if filled not in page_text]
+    assert not missing, f"{page}: not found: {missing}"
+
+
+@pytest.mark.parametrize("page", sorted(PAGES))
+def test_page_quotes_no_unchecked_number(page, names):
+    """Outside include blocks and code, the page quotes a number only if it is a setting or
+    one of its phrases' checked numbers: a new number from a run needs a phrase."""
+    text, phrases, settings = PAGES[page]
+    # the scanner reads a number without its sign
+    checked = {n.lstrip("-") for p in phrases for n in fill(p, names)[1]}
+    assert unchecked_numbers(text(), settings, checked) == set()
+    # the settings are not the numbers of the run that the phrases check
+    assert not (set(settings) & checked) - set("0123456789"), page
+    assert set(settings) <= prose_numbers(text()), (page, set(settings) -
+                                                    prose_numbers(text()))
+
+
+def test_readme_fig1_verdicts_are_the_run_to_rest_and_the_stability_study(names):
+    # the README says "passes the stationarity test" and "converged"
+    assert names["rest_stationary"] == "yes" and names["rest_relaxation_converged"] == "yes"
