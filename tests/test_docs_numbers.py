@@ -46,7 +46,7 @@ def _records():
                               ("slurm", "slurm run: snakemake --profile profiles/slurm"),
                               ("ungrouped", "slurm-ungrouped run: snakemake --profile "
                                             "profiles/slurm"))}
-    chains = pd.read_csv(records / "runtime.csv").groupby("delta").cpu_seconds.sum()
+    chains = pd.read_csv(records / "runtime.csv").groupby("delta").job_seconds.sum()
     return {
         "pip_install_seconds": clone["pip_install_seconds"],
         "snakemake_seconds": f"{int(clone['snakemake_cores_2_seconds']):,}",
@@ -61,8 +61,8 @@ def _records():
         "slurm_local_load": f"{float(load['local']):.1f}",
         "slurm_grouped_load": f"{float(load['slurm']):.1f}",
         "slurm_ungrouped_load": f"{float(load['ungrouped']):.1f}",
-        "chain_cpu_seconds_min": f"{chains.min():.0f}",
-        "chain_cpu_minutes_max": f"{math.ceil(chains.max() / 60)}",
+        "chain_seconds_min": f"{chains.min():.0f}",
+        "chain_seconds_max": f"{chains.max():.0f}",
     }
 
 
@@ -72,9 +72,11 @@ class _Scope:
 
 
 def values():
-    """The names a phrase may use: the full run's numbers, ci.* and record.*."""
-    return {**run_numbers("full"), "ci": _Scope(run_numbers("ci")),
-            "record": _Scope(_records())}
+    """The names a phrase may use: the full run's numbers, ci.* and record.*, and the SLURM
+    jobs of the full run's states with the profile's two chains a job."""
+    full = run_numbers("full")
+    return {**full, "ci": _Scope(run_numbers("ci")), "record": _Scope(_records()),
+            "slurm_state_jobs": str(math.ceil(int(full["n_chains"]) / 2))}
 
 
 def fill(phrase, names):
@@ -154,6 +156,117 @@ PAGES = {
         },
     ),
 }
+
+
+BENCHMARKS = (ROOT / "BENCHMARKS.md").read_text
+PAGES["BENCHMARKS.md section 6"] = (
+    lambda: section(BENCHMARKS(), "## 6. ", "## 7. "),
+    [
+        "`config/ci.yaml` ({ci.n_states} states in {ci.n_chains} chains)",
+        "| local, `snakemake --cores 2` | - | {record.slurm_local_seconds} s | "
+        "{record.slurm_local_load} |",
+        "job, tables, fit and figures on the login node) | {record.slurm_grouped_jobs} | "
+        "{record.slurm_grouped_seconds} s | {record.slurm_grouped_load} |",
+        "(`group:` and `localrules:` removed) | {record.slurm_ungrouped_jobs} | "
+        "{record.slurm_ungrouped_seconds} s | {record.slurm_ungrouped_load} |",
+        "the number of jobs that queue: {record.slurm_ungrouped_jobs} -> "
+        "{record.slurm_grouped_jobs} here",
+        "the full run's default target ({record.snakemake_jobs} jobs in "
+        "`benchmarks/records/fresh_clone.txt`), the {n_states} states in {n_chains} chains "
+        "become {slurm_state_jobs} SLURM jobs of two chains",
+        "Whole chains compute for {record.chain_seconds_min} s to "
+        "{record.chain_seconds_max} s each",
+    ],
+    {
+        "6",  # the section
+        "1",  # Fig. 1
+        "22.05",  # the SLURM version
+        "2",  # cores, chains per job
+        "1.1", "450", "400",  # the Delta = 1.1 chain's last Bo: measured, configured
+    },
+)
+PAGES["BENCHMARKS.md section 7"] = (
+    lambda: section(BENCHMARKS(), "## 7. ", "## 8. "),
+    [],
+    {
+        "7",  # the section
+        "16", "12", "20", "1e-10", "1e-8",  # the resolutions: nodes per panel, mesh_tol
+        "1",  # the convergence criterion, 1 %
+    },
+)
+PAGES["BENCHMARKS.md section 8"] = (
+    lambda: benchmarks_section_8(BENCHMARKS()),
+    [],
+    set(),  # benchmarks/test_suite.py writes the whole section, heading included
+)
+
+
+
+
+def docs(name):
+    return lambda: (ROOT / "docs" / name).read_text()
+
+
+PAGES["docs/stability.md"] = (
+    docs("stability.md"),
+    [],
+    {
+        "0", "1", "3",  # equations, exponents, Fig. 1, the 1 % criterion
+        "1e-9",  # the relative size below which a constrained direction is dropped
+        "16", "12", "20", "1e-10", "1e-8",  # the resolutions: nodes per panel, mesh_tol
+        "0.93", "110", "100", "4", "8",  # the relaxation test: case, Bo, fit after 4 tau, e^-8
+        "0.97", "490",  # the Fig. 1 case
+    },
+)
+PAGES["docs/dynamics.md"] = (
+    docs("dynamics.md"),
+    [
+        "from then to t = {rest_final_time}, where the run passes the stationarity test",
+        "tau = {rest_relaxation_time} at (0.97, 490)",
+    ],
+    {
+        "0", "1", "2", "3", "4", "5", "8", "9",  # Fig. 1, equations, BDF orders, step growth
+        "0.97", "490", "300", "1000", "1.5", "0.93", "50",  # cases (Delta, Bo)
+        "1e-3", "1e-4", "1e-5", "1e-6", "1e-8", "1e-10", "1e-11", "3e-9", "3e-6",  # tolerances
+        "13",  # the pole conditions of the collocation equations
+        "1.4",  # the step growth after a rejection
+        "36", "16", "0.6",  # the filter: its rate, the order p, where it starts to damp
+        "45", "2005", "761",  # the reference of ROS34PW2
+    },
+)
+PAGES["docs/commands.md"] = (
+    docs("commands.md"),
+    [],
+    {
+        "0", "1", "5", "9",  # Bo = 0, BDF orders 1-5, Fig. 1, Eq. (9)
+        "16", "1e-10", "1e-9", "240", "10",  # tether steady's and tether evolve's defaults
+        "0.01",  # the radius below which a tether is thin (the reach benchmark's target)
+        "4",  # a section of docs/theory.md
+        "3.5", "5000",  # the accepted Delta and Bo
+        "2", "3",  # exit statuses
+        "95",  # the level of tether infer's intervals
+    },
+)
+PAGES["docs/cluster.md"] = (
+    docs("cluster.md"),
+    [],
+    {
+        "22.05", "2.8",  # SLURM's and the executor plugin's versions
+        "300", "40", "10", "180",  # SLURM's and the plugin's defaults (seconds)
+        "4", "2000", "30",  # a group of 4 chains; the profile's memory (MB) and runtime (min)
+        "1",  # Snakemake's exit code
+        "6",  # a section of BENCHMARKS.md
+    },
+)
+PAGES["docs/ring_kernel.md"] = (
+    docs("ring_kernel.md"),
+    [],
+    {
+        "0", "1", "2", "3", "4",  # the formulas' constants and exponents
+        "0.2", "28", "1e-19",  # the series: where it is used, its terms, its truncation
+        "1992", "2.4",  # Pozrikidis (1992), eqs. (2.4.10)-(2.4.11)
+    },
+)
 
 
 @pytest.fixture(scope="module")
