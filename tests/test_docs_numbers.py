@@ -75,8 +75,14 @@ def values():
     """The names a phrase may use: the full run's numbers, ci.* and record.*, and the SLURM
     jobs of the full run's states with the profile's two chains a job."""
     full = run_numbers("full")
+    nodes = [int(full[k]) for k in ("n_nodes_min", "n_nodes_max", "n_nodes_median")]
     return {**full, "ci": _Scope(run_numbers("ci")), "record": _Scope(_records()),
-            "slurm_state_jobs": str(math.ceil(int(full["n_chains"]) / 2))}
+            "slurm_state_jobs": str(math.ceil(int(full["n_chains"]) / 2)),
+            # a state's dense single layer, (2N)^2 doubles, in MB
+            "state_memory_mb_min": f"{(2 * nodes[0]) ** 2 * 8 / 1e6:.1f}",
+            "state_memory_mb_max": f"{(2 * nodes[1]) ** 2 * 8 / 1e6:.1f}",
+            # 2N at the median N, to the nearest hundred (docs/scene.md's 3D estimate)
+            "unknowns_median_rounded": f"{round(2 * nodes[2], -2):.0f}"}
 
 
 def fill(phrase, names):
@@ -265,6 +271,40 @@ PAGES["docs/ring_kernel.md"] = (
         "0", "1", "2", "3", "4",  # the formulas' constants and exponents
         "0.2", "28", "1e-19",  # the series: where it is used, its terms, its truncation
         "1992", "2.4",  # Pozrikidis (1992), eqs. (2.4.10)-(2.4.11)
+    },
+)
+
+PAGES["docs/scene.md"] = (
+    docs("scene.md"),
+    [
+        "2N traction unknowns with N = {n_nodes_min}-{n_nodes_max} meridian nodes (median "
+        "{n_nodes_median}) for the {n_states} states of the sweep",
+        "memory (2N)^2 doubles: {state_memory_mb_min}-{state_memory_mb_max} MB",
+        "against ~{unknowns_median_rounded} here (2N at the median N)",
+        "aspect ratio 200 to 1e-15 with {bie_unknowns_ar200} unknowns",
+    ],
+    {
+        "1", "2", "4",  # lambda = 1, sections, 4 pi
+        "1e-10", "16",  # the solver's accuracy target (BENCHMARKS.md section 2), panel order
+        "200", "1e-15",  # the spheroid's aspect ratio, the drag target
+        "1e-5", "0.02", "4.5",  # the paper's: conservation, tether radius and length
+        "0.2",  # where the ring kernel's series is used (m < 0.2)
+        # the 3D estimate: its assumptions and arithmetic, and the machine's 24 GB
+        "0.3", "1e-2", "20", "0.006", "750", "15,000", "0.05", "5,000", "2e4", "6e4", "29",
+        "24", "5,600", "75", "300",
+    },
+)
+PAGES["docs/sweep.md"] = (
+    docs("sweep.md"),
+    ["listed in `config/config.yaml` ({n_chains} continuation chains, {n_states} states)"],
+    {
+        "83",  # the paper's states
+        "0", "20", "40", "1000", "0.2", "0.93", "1.5",  # reach: from Bo = 0, steps, cases
+        "0.3", "1.3", "100", "500",  # the paper's stated range
+        "1", "2", "4", "5",  # an eigenvalue of 1, 2 pi r L, sections
+        "0.5", "5000",  # the range configuration's chains
+        "50", "340", "700", "1200", "0.4", "0.85",  # the sweep's chains: steps and last Bo
+        "0.8", "258", "25", "62.5",  # the cases of tests/test_steady_solve.py
     },
 )
 
