@@ -26,7 +26,8 @@ def main(pdf, png, table, sweep, lam_json):
         g = g.sort_values("aspect_ratio")
         ax.semilogx(g.aspect_ratio, g.lambda_state, "o-", color=f"C{i}", ms=3, lw=0.8,
                     label=f"range, $\\Delta$ = {delta:g}")
-    ax.axhline(fit["paper_lambda"], color="k", lw=0.8, ls="--", label="paper: 0.684")
+    ax.axhline(fit["paper_lambda"], color="k", lw=0.8, ls="--",
+               label=f"paper: {fit['paper_lambda']:g}")
     ax.axhline(fit["lambda"], color="k", lw=0.8, ls=":",
                label=f"sweep's fit: {fit['lambda']:.3f}")
     ax.set_xlabel("aspect ratio L/(2r)")
