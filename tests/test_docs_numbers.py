@@ -72,8 +72,9 @@ class _Scope:
 
 
 def values():
-    """The names a phrase may use: the full run's numbers, ci.* and record.*, and the SLURM
-    jobs of the full run's states with the profile's two chains a job."""
+    """The names a phrase may use: the full run's numbers, ci.* and record.*, and a few
+    numbers computed from the full run's: the SLURM jobs of its states with the profile's
+    two chains a job, a state's memory, 2N at the median N."""
     full = run_numbers("full")
     nodes = [int(full[k]) for k in ("n_nodes_min", "n_nodes_max", "n_nodes_median")]
     return {**full, "ci": _Scope(run_numbers("ci")), "record": _Scope(_records()),
