@@ -35,6 +35,7 @@ include: "rules/fit.smk"
 include: "rules/dynamics.smk"
 include: "rules/figures.smk"
 include: "rules/paper.smk"
+include: "rules/doc_tables.smk"
 include: "rules/infer.smk"
 include: "rules/digests.smk"
 include: "rules/studies.smk"
@@ -62,6 +63,7 @@ localrules:
     fig_inference_loo,
     paper,
     numbers,
+    lambda_doc_table,
     science_digests,
 
 
@@ -76,6 +78,7 @@ rule all:
         f"{OUT}/fit/lambda.json",
         f"{OUT}/tables/stationary.csv",
         f"{OUT}/paper/numbers.json",
+        expand(f"{OUT}/fit/{{name}}.md", name=DOC_TABLES),
         f"{OUT}/runtime/runtime.csv",
         [f"{OUT}/paper/reproduction.md"] if FIG1["enabled"] else [],
         f"{OUT}/digests.json",

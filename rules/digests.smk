@@ -8,6 +8,7 @@ SCIENCE_OUTPUTS = (
     + [f"{OUT}/tables/stationary.csv", f"{OUT}/fit/lambda.json", f"{OUT}/paper/lambda.tex",
        f"{OUT}/paper/numbers.json", f"{OUT}/paper/numbers.tex",
        f"{OUT}/tables/inference_loo.csv", f"{OUT}/fit/inference_loo.json"]
+    + expand(f"{OUT}/fit/{{name}}.md", name=DOC_TABLES)
     + expand(f"{OUT}/figures/{{name}}.{{ext}}", name=FIGURES, ext=["pdf", "png"])
     + ([f"{OUT}/paper/reproduction.md"] if FIG1["enabled"] else [])
 )

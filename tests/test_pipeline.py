@@ -126,10 +126,10 @@ def test_the_run_writes_the_committed_science_bytes(reduced_run):
     written = json.loads((out / "digests.json").read_text())
     # the digests file says what the outputs hold: recomputed here from the files
     assert written == run_digests(out, [out / k for k in written])
-    # every state, the table, the fit JSON and its macros, the numbers and their macros,
-    # four figures as PDF and PNG, and the inference's leave-one-out table, summary and
-    # figure (PDF and PNG)
-    assert len(written) == N_STATES + 3 + 2 + 8 + 4, sorted(written)
+    # every state, the table, the fit JSON, its macros and its three Markdown tables, the
+    # numbers and their macros, four figures as PDF and PNG, and the inference's
+    # leave-one-out table, summary and figure (PDF and PNG)
+    assert len(written) == N_STATES + 3 + 3 + 2 + 8 + 4, sorted(written)
     reference = json.loads((ROOT / RUN / "digests.json").read_text())
     differ = sorted(k for k in set(written) | set(reference)
                     if written.get(k) != reference.get(k))
