@@ -86,7 +86,11 @@ def fig1_paragraph(ev, steady_velocity, rest=None, stability=None):
     scheme = json.loads(ev["settings"]).get("scheme", "ros2")
     text = (f"Paper: released as a prolate spheroid at (Delta, Bo) = ({ev['delta']:g}, "
             f"{ev['bo']:g}), the vesicle forms a tether joining a mother to a daughter and "
-            "becomes stationary.  Here: the tether forms by t ~ 0.1.")
+            "becomes stationary.  Here: "
+            + (f"at t = {ev['final_time']:g} the grid run has a tether of L/(2r) = "
+               f"{ev['aspect_ratio']:.3g} (r = {ev['tether_radius']:.3g})."
+               if ev["has_tether"] else f"at t = {ev['final_time']:g} the grid run has no "
+               "tether yet."))
     if rest:
         close = rest["closing_in"]
         rows = {r["quantity"]: r for r in rest["end_state"]}
