@@ -91,12 +91,8 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
     problem = ShapeProblem(mesh, delta, bond)
     acc = Anderson(settings.anderson)
     tvec = np.concatenate([t_n.ravel(), t_tau.ravel()])
-    Pn = mesh.n_panels * mesh.n
-    converged = False
     last_change = 1.0
-    stagnated_at = 0.0
     level_start = (X.copy(), t_n.copy(), t_tau.copy())
-    history = record.history
     factorised = None
     # a solution of the frozen-traction problem and its (delta, bond, traction): the
     # converged state the step started from, then each iterate with the traction it was
@@ -106,113 +102,162 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
     for _ in range(settings.max_outer):
         record.outer_iterations += 1
         t0 = time.perf_counter()
-        # inexact inner solves: no need to converge the shape far below the outer error
-        inner_tol = max(settings.newton_tol, 1e-3 * last_change)
-        if settings.rounding_floors and last_change < 1e2 * settings.tol:
-            # in the noise band of the acceptance tests below the inner solve is exact:
-            # on the thinnest tethers (r ~ 0.001) rounding keeps the traction change at
-            # 1e-7 to 1e-6, 1e-3 of which would never count as exact
-            inner_tol = min(inner_tol, 1e-2 * settings.tol)
-        floor = 1e3 * settings.newton_tol if settings.rounding_floors else None
+        inner_tol, floor = _inner_tolerances(settings, last_change)
         try:
-            X_new, its, nres = problem.newton(X, tvec[:Pn].reshape(mesh.nodes.shape),
-                                              tvec[Pn:].reshape(mesh.nodes.shape),
-                                              tol=inner_tol, max_iter=settings.max_newton,
-                                              floor=floor)
+            X_new, its, nres = _frozen_solve(problem, X, tvec, frozen, delta, bond, settings,
+                                             inner_tol, floor, record)
         except ConvergenceError as exc:
-            X_new = _homotopy(mesh, frozen, delta, bond, tvec, settings, inner_tol, floor) \
-                if frozen is not None and settings.frozen_homotopy else None
-            if X_new is None:
-                # rescue 1: the frozen-traction problem has no nearby solution (nearly
-                # singular): solve the full problem by Newton-Krylov from this level's
-                # start, then go on
-                if not record.may_rescue(settings):
-                    raise
-                X, tvec = rescue(mesh, *level_start, delta, bond, settings, record.krylov,
-                                 str(exc), f"frozen-traction Newton failed ({exc})",
-                                 progress)
-                acc = Anderson(settings.anderson)
-                last_change = 1.0
-                frozen = None
-                continue
-            its, nres = -1, np.nan
-            record.homotopies += 1
-        frozen = (delta, bond, X_new, tvec[:Pn].reshape(mesh.nodes.shape),
-                  tvec[Pn:].reshape(mesh.nodes.shape))
+            # rescue 1: the frozen-traction problem has no nearby solution (nearly
+            # singular): solve the full problem by Newton-Krylov from this level's
+            # start, then go on
+            if not record.may_rescue(settings):
+                raise
+            X, tvec = rescue(mesh, *level_start, delta, bond, settings, record.krylov,
+                             str(exc), f"frozen-traction Newton failed ({exc})", progress)
+            acc = Anderson(settings.anderson)
+            last_change = 1.0
+            frozen = None
+            continue
+        frozen = (delta, bond, X_new, *_traction_parts(mesh, tvec))
         t1 = time.perf_counter()
-        t_n_new, t_tau_new, rig, op, mer = rigid_traction_at_nodes(
-            mesh, X_new, settings.uniform_pressure, factorised)
-        if settings.reuse_factorisation:
-            # this mesh's last LU preconditions the next resistance solves
-            factorised = getattr(op, "fallback", None) or (
-                op if isinstance(op, ResistanceOperator) else factorised)
+        tnew, rig, op, mer, factorised = _rigid_traction(mesh, X_new, settings, factorised)
         t2 = time.perf_counter()
         record.newton_seconds += t1 - t0
         record.bie_seconds += t2 - t1
-        tnew = np.concatenate([t_n_new.ravel(), t_tau_new.ravel()])
         dt = np.max(np.abs(tnew - tvec)) / np.max(np.abs(tnew))
         dx = np.max(np.abs(X_new - X) / state_scale(problem.layout, X_new))
         X = X_new
         last_change = dt
         U = float(problem.layout.split(X)[2][se.P_U])
-        history.append(dict(outer=record.outer_iterations, panels=mesh.n_panels, newton=its,
-                            traction_change=dt, state_change=dx, velocity=U,
-                            newton_residual=nres))
-        if progress:
-            progress(f"Bo {bond:g} Delta {delta:g}: iteration {record.outer_iterations}, "
-                     f"panels {mesh.n_panels}, traction change {dt:.2e}, U {U:.8g}")
-        exact_inner = inner_tol <= (1e-2 * settings.tol if settings.rounding_floors
-                                    else settings.newton_tol * 1.0001)
-        # the state change stagnates at the rounding noise of very thin tethers (~1e-9 at
-        # r ~ 0.007) and the traction change too (~1e-8 for r ~ 0.008): accept when both
-        # have stopped decreasing over the last 6 iterations below 1e3 tol and 1e2 tol
-        recent = [h["state_change"] for h in history[-6:]]
-        recent_t = [h["traction_change"] for h in history[-6:]]
-        stagnated = (len(recent) == 6 and dx < 1e3 * settings.tol
-                     and min(recent[3:]) >= 0.5 * min(recent[:3]))
-        stagnated_t = (len(recent_t) == 6 and dt < 1e2 * settings.tol
-                       and min(recent_t[3:]) >= 0.5 * min(recent_t[:3]))
-        # with rounding_floors also: U has settled to tol over the last three iterations
-        # while both changes lie in their noise bands (on the thinnest tethers the
-        # traction's ill-determined tube modes keep dt and dx in Q near the neck above
-        # tol after U has settled)
-        velocities = [h["velocity"] for h in history[-4:]]
-        settled = (settings.rounding_floors and exact_inner and len(velocities) == 4
-                   and dt < 1e2 * settings.tol and dx < 1e3 * settings.tol
-                   and np.ptp(velocities) <= settings.tol * abs(U))
-        if settled or exact_inner and (dt < settings.tol or stagnated_t) and (
-                dx < settings.tol or stagnated):
-            tvec = tnew
-            converged = True
-            stagnated_at = max(dx if dx >= settings.tol else 0.0,
-                               dt if dt >= settings.tol else 0.0)
-            break
+        _log_iteration(record, mesh, its, nres, dt, dx, U, delta, bond, progress)
+        if _converged(record.history, dt, dx, U, _exact_inner(inner_tol, settings), settings):
+            return X, tnew, rig, op, mer, _noise_floor(dt, dx, settings.tol)
         tvec = acc.step(tvec, tnew)
-    if not converged:
-        message = (f"stationary solver: no convergence at Delta={delta:g}, Bo={bond:g} "
-                   f"after {settings.max_outer} outer iterations (last traction change "
-                   f"{dt:.2e}); try a closer seed (smaller continuation step)")
-        if not record.may_rescue(settings):
-            raise ConvergenceError(message)
-        # rescue 2: the fixed point on the traction stalls (on the thinnest tethers the
-        # traction change stops decreasing at 1e-9-1e-8): solve the full problem by
-        # Newton-Krylov from the current iterate, whose residual then certifies the state
-        t_cur = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
-        X, tvec = rescue(mesh, X, *t_cur, delta, bond, settings, record.krylov, message,
-                         "outer iteration stalled", progress)
-        _, _, rig, op, mer = rigid_traction_at_nodes(mesh, X, settings.uniform_pressure)
-    return X, tvec, rig, op, mer, stagnated_at
+    return _rescue_stall(mesh, X, tvec, dt, delta, bond, settings, record, progress)
+
+
+def _inner_tolerances(settings, last_change):
+    """(tolerance, residual floor) of the next frozen-traction Newton, after an outer
+    iteration that changed the traction by ``last_change``."""
+    # inexact inner solves: no need to converge the shape far below the outer error
+    inner_tol = max(settings.newton_tol, 1e-3 * last_change)
+    if settings.rounding_floors and last_change < 1e2 * settings.tol:
+        # in the noise band of the acceptance tests below the inner solve is exact:
+        # on the thinnest tethers (r ~ 0.001) rounding keeps the traction change at
+        # 1e-7 to 1e-6, 1e-3 of which would never count as exact
+        inner_tol = min(inner_tol, 1e-2 * settings.tol)
+    floor = 1e3 * settings.newton_tol if settings.rounding_floors else None
+    return inner_tol, floor
+
+
+def _exact_inner(inner_tol, settings):
+    """Whether a frozen-traction Newton to ``inner_tol`` counts as exact: only an iterate
+    solved exactly may be accepted."""
+    return inner_tol <= (1e-2 * settings.tol if settings.rounding_floors
+                         else settings.newton_tol * 1.0001)
+
+
+def _converged(history, dt, dx, U, exact, settings):
+    """Whether the outer iteration stops at the iterate with traction change ``dt``, state
+    change ``dx`` and velocity ``U`` (the last row of ``history``); ``exact``: its inner
+    solve was exact (:func:`_exact_inner`)."""
+    # the state change stagnates at the rounding noise of very thin tethers (~1e-9 at
+    # r ~ 0.007) and the traction change too (~1e-8 for r ~ 0.008): accept when both
+    # have stopped decreasing over the last 6 iterations below 1e3 tol and 1e2 tol
+    recent = [h["state_change"] for h in history[-6:]]
+    recent_t = [h["traction_change"] for h in history[-6:]]
+    stagnated = (len(recent) == 6 and dx < 1e3 * settings.tol
+                 and min(recent[3:]) >= 0.5 * min(recent[:3]))
+    stagnated_t = (len(recent_t) == 6 and dt < 1e2 * settings.tol
+                   and min(recent_t[3:]) >= 0.5 * min(recent_t[:3]))
+    # with rounding_floors also: U has settled to tol over the last three iterations
+    # while both changes lie in their noise bands (on the thinnest tethers the
+    # traction's ill-determined tube modes keep dt and dx in Q near the neck above
+    # tol after U has settled)
+    velocities = [h["velocity"] for h in history[-4:]]
+    settled = (settings.rounding_floors and exact and len(velocities) == 4
+               and dt < 1e2 * settings.tol and dx < 1e3 * settings.tol
+               and np.ptp(velocities) <= settings.tol * abs(U))
+    return settled or exact and (dt < settings.tol or stagnated_t) and (
+        dx < settings.tol or stagnated)
+
+
+def _noise_floor(dt, dx, tol):
+    """The larger of the accepted changes that lie above ``tol`` (0 if neither does)."""
+    return max(dx if dx >= tol else 0.0, dt if dt >= tol else 0.0)
+
+
+def _traction_parts(mesh, tvec):
+    """(t_n, t_tau) at the nodes of ``mesh`` from the traction vector [t_n; t_tau]."""
+    Pn = mesh.n_panels * mesh.n
+    return tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
+
+
+def _frozen_solve(problem, X, tvec, frozen, delta, bond, settings, tol, floor, record):
+    """The shape for the traction ``tvec`` held fixed: Newton from ``X``, else (with
+    ``settings.frozen_homotopy``) the homotopy from ``frozen``.  Returns (X, Newton
+    iterations, residual), (X, -1, nan) after a homotopy; raises the Newton's
+    ConvergenceError if neither converges."""
+    mesh = problem.mesh
+    try:
+        return problem.newton(X, *_traction_parts(mesh, tvec), tol=tol,
+                              max_iter=settings.max_newton, floor=floor)
+    except ConvergenceError:
+        X_new = _homotopy(mesh, frozen, delta, bond, tvec, settings, tol, floor) \
+            if frozen is not None and settings.frozen_homotopy else None
+        if X_new is None:
+            raise
+        record.homotopies += 1
+        return X_new, -1, np.nan
+
+
+def _rigid_traction(mesh, X, settings, factorised):
+    """(traction vector [t_n; t_tau], rigid-traction result, operator, meridian, the LU
+    for the next resistance solves) of the shape X; ``factorised``: the LU of an earlier
+    iterate on this mesh, or None (:func:`tether.steady.problem.rigid_traction_at_nodes`)."""
+    t_n, t_tau, rig, op, mer = rigid_traction_at_nodes(mesh, X, settings.uniform_pressure,
+                                                       factorised)
+    if settings.reuse_factorisation:
+        # this mesh's last LU preconditions the next resistance solves
+        factorised = getattr(op, "fallback", None) or (
+            op if isinstance(op, ResistanceOperator) else factorised)
+    return np.concatenate([t_n.ravel(), t_tau.ravel()]), rig, op, mer, factorised
+
+
+def _log_iteration(record, mesh, its, nres, dt, dx, U, delta, bond, progress):
+    """Append the outer iteration to the history and report it."""
+    record.history.append(dict(outer=record.outer_iterations, panels=mesh.n_panels,
+                               newton=its, traction_change=dt, state_change=dx, velocity=U,
+                               newton_residual=nres))
+    if progress:
+        progress(f"Bo {bond:g} Delta {delta:g}: iteration {record.outer_iterations}, "
+                 f"panels {mesh.n_panels}, traction change {dt:.2e}, U {U:.8g}")
+
+
+def _rescue_stall(mesh, X, tvec, dt, delta, bond, settings, record, progress):
+    """After ``max_outer`` iterations without convergence (last traction change ``dt``):
+    the full problem by Newton-Krylov from the last iterate, or ConvergenceError.  Returns
+    what :func:`outer_iteration` returns, with a noise floor of 0."""
+    message = (f"stationary solver: no convergence at Delta={delta:g}, Bo={bond:g} "
+               f"after {settings.max_outer} outer iterations (last traction change "
+               f"{dt:.2e}); try a closer seed (smaller continuation step)")
+    if not record.may_rescue(settings):
+        raise ConvergenceError(message)
+    # rescue 2: the fixed point on the traction stalls (on the thinnest tethers the
+    # traction change stops decreasing at 1e-9-1e-8): solve the full problem by
+    # Newton-Krylov from the current iterate, whose residual then certifies the state
+    X, tvec = rescue(mesh, X, *_traction_parts(mesh, tvec), delta, bond, settings,
+                     record.krylov, message, "outer iteration stalled", progress)
+    _, _, rig, op, mer = rigid_traction_at_nodes(mesh, X, settings.uniform_pressure)
+    return X, tvec, rig, op, mer, 0.0
 
 
 def _homotopy(mesh, start, delta, bond, tvec, settings, tol, floor):
     """The frozen-traction problem for ``tvec`` by continuation from ``start`` (delta,
     bond, X, t_n, t_tau; X solves the frozen problem for that traction), or None."""
-    Pn = mesh.n_panels * mesh.n
     try:
-        return frozen_homotopy(
-            mesh, start, (delta, bond, tvec[:Pn].reshape(mesh.nodes.shape),
-             tvec[Pn:].reshape(mesh.nodes.shape)), tol=tol, max_iter=settings.max_newton,
-            floor=floor)
+        return frozen_homotopy(mesh, start, (delta, bond, *_traction_parts(mesh, tvec)),
+                               tol=tol, max_iter=settings.max_newton, floor=floor)
     except ConvergenceError:
         return None
 
@@ -254,8 +299,7 @@ def solve_state(delta, bond, seed=None, settings=None, progress=None):
         X, tvec, rig, op, mer, stagnated_at = outer_iteration(
             mesh, X, t_n, t_tau, delta, bond, settings, record, progress, anchor)
         anchor = None                  # only the seed's mesh has it
-        Pn = mesh.n_panels * mesh.n
-        t_n, t_tau = tvec[:Pn].reshape(mesh.nodes.shape), tvec[Pn:].reshape(mesh.nodes.shape)
+        t_n, t_tau = _traction_parts(mesh, tvec)
         nodes = Layout(mesh, se.N_COMP, se.N_PARAM).split(X)[1]
         new_breaks = adapted_breaks(mesh, nodes, settings)
         if new_breaks is None:
