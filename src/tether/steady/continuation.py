@@ -10,7 +10,7 @@ from .. import scene
 from .features import feature_points
 from .mesh import remesh_state
 from .solve import solve_state
-from .state import ConvergenceError, ResolutionError, SteadySettings, admissible
+from .state import ConvergenceError, SteadySettings, admissible
 
 
 class ContinuationError(ConvergenceError):
@@ -147,17 +147,11 @@ def walk(state, target, which, settings, step, min_step, max_step, progress, pat
     guess_of = _predictor(predictor)
     prev2 = None
     current = getattr(state, which)
-    if prev is not None and abs(getattr(prev, "delta" if which == "bond" else "bond")
-                                - getattr(state, "delta" if which == "bond" else "bond")) > 1e-12:
+    if prev is not None and _off_the_line(prev, state, which):
         prev = None
     while abs(target - current) > 1e-12 * max(1.0, abs(target)):
-        direction = np.sign(target - current)
-        # the step tried: at most max_fraction of the parameter's value; a failed one is
-        # halved from what was tried (not from a longer step the bound cut short)
-        tried = step
-        if max_fraction is not None and current != 0:
-            tried = min(step, max(max_fraction * abs(current), min_step))
-        nxt = current + direction * min(tried, abs(target - current))
+        tried = _step_tried(step, current, min_step, max_fraction)
+        nxt = current + np.sign(target - current) * min(tried, abs(target - current))
         delta = nxt if which == "delta" else state.delta
         bond = nxt if which == "bond" else state.bond
         guess = guess_of(state, prev, which, nxt) if predictor == "secant" else \
@@ -165,35 +159,73 @@ def walk(state, target, which, settings, step, min_step, max_step, progress, pat
         try:
             new = solve_state(delta, bond, seed=guess, settings=settings)
             check_same_branch(state, prev, guess, new, which, nxt)
-        except (ConvergenceError, ResolutionError) as exc:
-            if isinstance(exc, ResolutionError):
-                raise
+        except ConvergenceError as exc:
+            # halved from what was tried, not from a longer step the bound cut short (a
+            # ResolutionError propagates: a shorter step needs no fewer panels)
             step = 0.5 * tried
             if progress:
                 progress(f"  step to {which}={nxt:g} failed ({exc}); halving to {step:g}")
             if step < min_step:
-                raise ContinuationError(
-                    f"continuation in {which} stalled at {which}={current:g} (Delta="
-                    f"{state.delta:g}, Bo={state.bond:g}): no convergence with steps down to "
-                    f"{min_step:g}. Either the family ends here (a fold: no stationary state "
-                    "beyond) or the solver fails; the last converged state is kept.",
-                    last_state=state) from exc
+                raise _stalled(state, which, current, min_step) from exc
             continue
-        info = new.info
-        path.append(dict(delta=new.delta, bo=new.bond, seconds=info["wall_seconds"],
-                         outer_iterations=info["outer_iterations"],
-                         panels=new.mesh.n_panels, velocity=new.velocity))
+        path.append(_path_row(new))
         if progress:
-            progress(f"Delta {new.delta:.6g} Bo {new.bond:.6g}: U = {new.velocity:.10g}, "
-                     f"{info['outer_iterations']} outer iterations, {new.mesh.n_panels} "
-                     f"panels, residual {info['residual']:.1e}, {info['wall_seconds']:.2f} s")
+            progress(_step_line(new))
         prev2, prev = prev, state
         state, current = new, nxt
-        if info["outer_iterations"] <= easy_outer:
-            step = min(step * 1.5, max_step)
-        elif hard_outer is not None and info["outer_iterations"] > hard_outer:
-            step = max(0.7 * step, min_step)       # a hard step: the next one shorter
+        step = _next_step(step, new.info["outer_iterations"], easy_outer, hard_outer,
+                          min_step, max_step)
     return state, step, prev
+
+
+def _off_the_line(prev, state, which):
+    """Whether the other parameter than ``which`` differs between ``prev`` and ``state``:
+    a secant through both is then no prediction along the walk."""
+    other = "delta" if which == "bond" else "bond"
+    return abs(getattr(prev, other) - getattr(state, other)) > 1e-12
+
+
+def _step_tried(step, current, min_step, max_fraction):
+    """The step tried from ``current``: at most ``max_fraction`` of the parameter's value
+    (not below ``min_step``)."""
+    if max_fraction is not None and current != 0:
+        return min(step, max(max_fraction * abs(current), min_step))
+    return step
+
+
+def _next_step(step, outer_iterations, easy_outer, hard_outer, min_step, max_step):
+    """The step after a successful one that took ``outer_iterations``."""
+    if outer_iterations <= easy_outer:
+        return min(step * 1.5, max_step)
+    if hard_outer is not None and outer_iterations > hard_outer:
+        return max(0.7 * step, min_step)       # a hard step: the next one shorter
+    return step
+
+
+def _stalled(state, which, current, min_step):
+    """The ContinuationError of a walk whose step fell below ``min_step``."""
+    return ContinuationError(
+        f"continuation in {which} stalled at {which}={current:g} (Delta="
+        f"{state.delta:g}, Bo={state.bond:g}): no convergence with steps down to "
+        f"{min_step:g}. Either the family ends here (a fold: no stationary state "
+        "beyond) or the solver fails; the last converged state is kept.",
+        last_state=state)
+
+
+def _path_row(state):
+    """The row of the continuation path (``path`` of :func:`continuation`) for ``state``."""
+    info = state.info
+    return dict(delta=state.delta, bo=state.bond, seconds=info["wall_seconds"],
+                outer_iterations=info["outer_iterations"], panels=state.mesh.n_panels,
+                velocity=state.velocity)
+
+
+def _step_line(new):
+    """The progress line of a converged continuation step."""
+    info = new.info
+    return (f"Delta {new.delta:.6g} Bo {new.bond:.6g}: U = {new.velocity:.10g}, "
+            f"{info['outer_iterations']} outer iterations, {new.mesh.n_panels} "
+            f"panels, residual {info['residual']:.1e}, {info['wall_seconds']:.2f} s")
 
 
 def _predictor(name):
@@ -211,7 +243,9 @@ def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_st
     From ``seed`` (a SteadyState) if given: first in Delta at the seed's Bo, then in Bo.
     Without a seed: the Bo = 0 (Helfrich) state at ``delta`` from a spheroid guess, then
     steps in Bo.  Steps are halved on failure and grow by 1.5 after easy successes.
-    Returns (state, path) with path a list of dicts (delta, bo, seconds, ...).
+    With ``final_settings`` the state reached is solved again with them
+    (:func:`_final_solve`).  Returns (state, path) with path a list of dicts (delta, bo,
+    seconds, ...: :func:`_path_row`).
     """
     settings = settings or SteadySettings()
     scene.check_case(delta, bond)
@@ -219,9 +253,7 @@ def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_st
     prev = None
     if seed is None:
         state = solve_state(delta, 0.0, settings=settings)
-        path.append(dict(delta=delta, bo=0.0, seconds=state.info["wall_seconds"],
-                         outer_iterations=state.info["outer_iterations"],
-                         panels=state.mesh.n_panels, velocity=state.velocity))
+        path.append(_path_row(state))
         if progress:
             progress(f"Delta {delta:g} Bo 0: Helfrich state, {state.mesh.n_panels} panels, "
                      f"{state.info['wall_seconds']:.2f} s")
@@ -232,40 +264,44 @@ def continuation(delta, bond, seed=None, settings=None, bond_step=20.0, delta_st
             state, _, prev = walk(state, delta, "delta", settings, delta_step,
                                    delta_step / 64, 4 * delta_step, progress, path, prev,
                                    predictor, easy_outer, hard_outer)
-    if abs(state.bond - bond) > 1e-12 * max(1.0, bond) or not path:
-        if abs(state.bond - bond) <= 1e-12 * max(1.0, bond):
-            # same parameters as the seed: re-solve with these settings (fresh checks)
-            state = solve_state(delta, bond, seed=state, settings=settings)
-            path.append(dict(delta=delta, bo=bond, seconds=state.info["wall_seconds"],
-                             outer_iterations=state.info["outer_iterations"],
-                             panels=state.mesh.n_panels, velocity=state.velocity))
-        else:
-            state, _, prev = walk(state, bond, "bond", settings, bond_step, min_bond_step,
-                                   max_bond_step, progress, path, prev, predictor,
-                                   easy_outer, hard_outer, max_fraction)
+    if abs(state.bond - bond) > 1e-12 * max(1.0, bond):
+        state, _, prev = walk(state, bond, "bond", settings, bond_step, min_bond_step,
+                               max_bond_step, progress, path, prev, predictor,
+                               easy_outer, hard_outer, max_fraction)
+    elif not path:
+        # same parameters as the seed: re-solve with these settings (fresh checks)
+        state = solve_state(delta, bond, seed=state, settings=settings)
+        path.append(_path_row(state))
     if final_settings is not None:
-        coarse = state
-        state = solve_state(delta, bond, seed=coarse, settings=final_settings)
-        fine = final_settings
-        for _ in range(4 if residual_target is not None else 0):
-            if state.info["residual"] <= residual_target:
-                break
-            fine = replace(fine, mesh_tol=fine.mesh_tol / 3.0)
-            if progress:
-                progress(f"Delta {delta:g} Bo {bond:g}: residual {state.info['residual']:.1e}"
-                         f" above {residual_target:g}; mesh_tol {fine.mesh_tol:.2g}")
-            state = solve_state(delta, bond, seed=state, settings=fine)
-        state.info["final_mesh_tol"] = fine.mesh_tol
-        path.append(dict(delta=delta, bo=bond, seconds=state.info["wall_seconds"],
-                         outer_iterations=state.info["outer_iterations"],
-                         panels=state.mesh.n_panels, velocity=state.velocity))
-        state.info["path_state"] = coarse
-        if progress:
-            progress(f"Delta {delta:g} Bo {bond:g} on the final mesh: U = "
-                     f"{state.velocity:.10g} ({coarse.velocity:.10g} on the path's "
-                     f"{coarse.mesh.n_panels} panels), {state.mesh.n_panels} panels, "
-                     f"residual {state.info['residual']:.1e}")
+        state = _final_solve(state, delta, bond, final_settings, residual_target, progress)
+        path.append(_path_row(state))
     if prev is not None and abs(prev.delta - state.delta) < 1e-12 and prev.bond != state.bond:
         # kept for the secant predictor of whoever continues from this state
         state.info["previous"] = remesh_state(prev, state.breaks)
     return state, path
+
+
+def _final_solve(coarse, delta, bond, final_settings, residual_target, progress):
+    """The state at (delta, bond) solved again with ``final_settings`` from ``coarse``, the
+    state the path reached there (to rounding); with ``residual_target`` the mesh
+    tolerance is divided by 3 (at most four times) until the independent residual is at
+    most that.  The result's info records the path's state (``path_state``) and the final
+    mesh tolerance (``final_mesh_tol``)."""
+    state = solve_state(delta, bond, seed=coarse, settings=final_settings)
+    fine = final_settings
+    for _ in range(4 if residual_target is not None else 0):
+        if state.info["residual"] <= residual_target:
+            break
+        fine = replace(fine, mesh_tol=fine.mesh_tol / 3.0)
+        if progress:
+            progress(f"Delta {delta:g} Bo {bond:g}: residual {state.info['residual']:.1e}"
+                     f" above {residual_target:g}; mesh_tol {fine.mesh_tol:.2g}")
+        state = solve_state(delta, bond, seed=state, settings=fine)
+    state.info["final_mesh_tol"] = fine.mesh_tol
+    state.info["path_state"] = coarse
+    if progress:
+        progress(f"Delta {delta:g} Bo {bond:g} on the final mesh: U = "
+                 f"{state.velocity:.10g} ({coarse.velocity:.10g} on the path's "
+                 f"{coarse.mesh.n_panels} panels), {state.mesh.n_panels} panels, "
+                 f"residual {state.info['residual']:.1e}")
+    return state
