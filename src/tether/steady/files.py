@@ -74,6 +74,19 @@ def profile_arrays(state):
 
 def write_state(path, state, measurements, settings, path_record=None, extra=None):
     """Write a stationary state atomically to ``path``."""
+    attrs = _root_attrs(state, measurements, settings, extra)
+    with atomic_output(path) as tmp, h5py.File(tmp, "w") as f:
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        for k, v in profile_arrays(state).items():
+            f.create_dataset(k, data=v)
+        _write_solver(f.create_group("solver"), state, settings)
+        if path_record:
+            _write_columns(f.create_group("path"), path_record)
+
+
+def _root_attrs(state, measurements, settings, extra=None):
+    """The root attributes of the file of ``state``, in the order they are written."""
     info = state.info
     attrs = dict(
         delta=state.delta, bo=state.bond, velocity=state.velocity,
@@ -103,37 +116,37 @@ def write_state(path, state, measurements, settings, path_record=None, extra=Non
         attrs.setdefault(k, v)
     if extra:
         attrs.update(extra)
-    with atomic_output(path) as tmp, h5py.File(tmp, "w") as f:
-        for k, v in attrs.items():
-            f.attrs[k] = v
-        for k, v in profile_arrays(state).items():
-            f.create_dataset(k, data=v)
-        g = f.create_group("solver")
-        g.attrs["n"] = state.n
-        g.create_dataset("breaks", data=state.breaks)
-        g.create_dataset("X", data=state.X)
-        g.create_dataset("t_n", data=state.t_n)
-        g.create_dataset("t_tau", data=state.t_tau)
-        g.attrs["settings"] = json.dumps(settings_record(settings))
-        prev = info.get("previous")
-        if prev is not None:
-            # the state before this one on the continuation path, on this mesh: the
-            # secant predictor of a continuation seeded by this file
-            pg = g.create_group("previous")
-            pg.attrs["delta"] = prev.delta
-            pg.attrs["bo"] = prev.bond
-            pg.create_dataset("X", data=prev.X)
-            pg.create_dataset("t_n", data=prev.t_n)
-            pg.create_dataset("t_tau", data=prev.t_tau)
-        hist = info.get("history", [])
-        if hist:
-            h = g.create_group("history")
-            for col in hist[0]:
-                h.create_dataset(col, data=np.array([row[col] for row in hist]))
-        if path_record:
-            pg = f.create_group("path")
-            for col in path_record[0]:
-                pg.create_dataset(col, data=np.array([row[col] for row in path_record]))
+    return attrs
+
+
+def _write_solver(g, state, settings):
+    """The group ``solver``: the collocation state a seed is reloaded from exactly, the
+    settings, the state before this one on the path, the outer-iteration history."""
+    g.attrs["n"] = state.n
+    g.create_dataset("breaks", data=state.breaks)
+    g.create_dataset("X", data=state.X)
+    g.create_dataset("t_n", data=state.t_n)
+    g.create_dataset("t_tau", data=state.t_tau)
+    g.attrs["settings"] = json.dumps(settings_record(settings))
+    prev = state.info.get("previous")
+    if prev is not None:
+        # the state before this one on the continuation path, on this mesh: the
+        # secant predictor of a continuation seeded by this file
+        pg = g.create_group("previous")
+        pg.attrs["delta"] = prev.delta
+        pg.attrs["bo"] = prev.bond
+        pg.create_dataset("X", data=prev.X)
+        pg.create_dataset("t_n", data=prev.t_n)
+        pg.create_dataset("t_tau", data=prev.t_tau)
+    hist = state.info.get("history", [])
+    if hist:
+        _write_columns(g.create_group("history"), hist)
+
+
+def _write_columns(group, rows):
+    """Rows of equal keys (a list of dicts) as one dataset per key in ``group``."""
+    for col in rows[0]:
+        group.create_dataset(col, data=np.array([row[col] for row in rows]))
 
 
 def settings_record(settings):
