@@ -121,60 +121,74 @@ def collocation_jacobian(layout, JF, dFdp):
     """Sparse Jacobian of :func:`collocation_residual` (rows: collocation equations).
 
     JF: (P, n, m, m) with JF[k, j, a, b] = dF_a/dy_b at node (k, j); dFdp: (P, n, m, q).
+    Entries (row, column, value) by block: the node equations', the end equations', the
+    parameters' columns.
     """
+    blocks = (_node_equation_entries(layout, JF) + _end_equation_entries(layout, JF)
+              + _parameter_entries(layout, dFdp))
+    rows = np.concatenate([r for r, _, _ in blocks])
+    cols = np.concatenate([c for _, c, _ in blocks])
+    vals = np.concatenate([v for _, _, v in blocks])
+    return sp.csr_matrix((vals, (rows, cols)), shape=(layout.n_colloc, layout.size))
+
+
+def _node_equation_entries(layout, JF):
+    """(rows, cols, vals) of the node equations Y_{k,i} - y_k - half sum_j A_ij F(Y_{k,j})
+    in the state's columns: d/dY_{k,j} = delta_ij I - half A_ij JF_kj, d/dy_k = -I."""
     mesh = layout.mesh
-    P, n, m, q = mesh.n_panels, mesh.n, layout.m, layout.q
+    P, n, m = mesh.n_panels, mesh.n, layout.m
     A = integration_matrix(n)
-    _, w = gauss_legendre(n)
     stride = layout.stride
-    rows, cols, vals = [], [], []
     k = np.arange(P)
     half = 0.5 * mesh.h
     a_idx = np.arange(m)
-    # node equations: d/dY_{k,j} = delta_ij I - half A_ij JF_kj
     # rows: k*stride + i*m + a ; cols: k*stride + m*(1+j) + b
     blk = -half[:, None, None, None, None] * A[None, :, :, None, None] * JF[:, None, :, :, :]
     ii, jj, aa, bb = np.meshgrid(np.arange(n), np.arange(n), a_idx, a_idx, indexing="ij")
     r0 = (k[:, None, None, None, None] * stride + ii[None] * m + aa[None])
     c0 = (k[:, None, None, None, None] * stride + m * (1 + jj[None]) + bb[None])
-    rows.append(r0.ravel())
-    cols.append(c0.ravel())
-    vals.append(blk.ravel())
-    # identity on Y_{k,i}
     kk, ii, aa = np.meshgrid(k, np.arange(n), a_idx, indexing="ij")
-    rows.append((kk * stride + ii * m + aa).ravel())
-    cols.append((kk * stride + m * (1 + ii) + aa).ravel())
-    vals.append(np.ones(kk.size))
-    # -I on y_k for node equations
-    rows.append((kk * stride + ii * m + aa).ravel())
-    cols.append((kk * stride + aa).ravel())
-    vals.append(-np.ones(kk.size))
-    # end equations: rows k*stride + n*m + a
+    node_rows = (kk * stride + ii * m + aa).ravel()
+    return [(r0.ravel(), c0.ravel(), blk.ravel()),
+            (node_rows, (kk * stride + m * (1 + ii) + aa).ravel(), np.ones(kk.size)),
+            (node_rows, (kk * stride + aa).ravel(), -np.ones(kk.size))]
+
+
+def _end_equation_entries(layout, JF):
+    """(rows, cols, vals) of the end equations y_{k+1} - y_k - half sum_j w_j F(Y_{k,j})
+    in the state's columns (rows k*stride + n*m + a)."""
+    mesh = layout.mesh
+    P, n, m = mesh.n_panels, mesh.n, layout.m
+    _, w = gauss_legendre(n)
+    stride = layout.stride
+    k = np.arange(P)
+    half = 0.5 * mesh.h
+    a_idx = np.arange(m)
     kk, jj, aa, bb = np.meshgrid(k, np.arange(n), a_idx, a_idx, indexing="ij")
-    rows.append((kk * stride + n * m + aa).ravel())
-    cols.append((kk * stride + m * (1 + jj) + bb).ravel())
-    vals.append((-half[:, None, None, None] * w[None, :, None, None] * JF).ravel())
+    jf = ((kk * stride + n * m + aa).ravel(), (kk * stride + m * (1 + jj) + bb).ravel(),
+          (-half[:, None, None, None] * w[None, :, None, None] * JF).ravel())
     kk, aa = np.meshgrid(k, a_idx, indexing="ij")
     end_rows = (kk * stride + n * m + aa).ravel()
-    rows.append(end_rows)
-    cols.append((kk * stride + aa).ravel())
-    vals.append(-np.ones(kk.size))
+    # y_{k+1}: the next panel's first end, or the last end after the last panel
     nxt = np.where(kk + 1 < P, (kk + 1) * stride + aa, P * stride + aa)
-    rows.append(end_rows)
-    cols.append(nxt.ravel())
-    vals.append(np.ones(kk.size))
-    # parameters
-    if q:
-        dp_nodes = -half[:, None, None, None] * np.einsum("ij,kjcq->kicq", A, dFdp)
-        dp_end = -half[:, None, None] * np.einsum("j,kjcq->kcq", w, dFdp)
-        full = np.concatenate([dp_nodes, dp_end[:, None]], axis=1)  # (P, n+1, m, q)
-        r_idx = np.arange(P * stride).reshape(P, n + 1, m)
-        rr = np.broadcast_to(r_idx[..., None], full.shape)
-        cc = np.broadcast_to(layout.n_state + np.arange(q), full.shape)
-        rows.append(rr.ravel())
-        cols.append(cc.ravel())
-        vals.append(full.ravel())
-    rows = np.concatenate(rows)
-    cols = np.concatenate(cols)
-    vals = np.concatenate(vals)
-    return sp.csr_matrix((vals, (rows, cols)), shape=(layout.n_colloc, layout.size))
+    return [jf, (end_rows, (kk * stride + aa).ravel(), -np.ones(kk.size)),
+            (end_rows, nxt.ravel(), np.ones(kk.size))]
+
+
+def _parameter_entries(layout, dFdp):
+    """(rows, cols, vals) of all collocation equations in the parameters' columns (none
+    without parameters)."""
+    mesh = layout.mesh
+    P, n, m, q = mesh.n_panels, mesh.n, layout.m, layout.q
+    if not q:
+        return []
+    A = integration_matrix(n)
+    _, w = gauss_legendre(n)
+    half = 0.5 * mesh.h
+    dp_nodes = -half[:, None, None, None] * np.einsum("ij,kjcq->kicq", A, dFdp)
+    dp_end = -half[:, None, None] * np.einsum("j,kjcq->kcq", w, dFdp)
+    full = np.concatenate([dp_nodes, dp_end[:, None]], axis=1)  # (P, n+1, m, q)
+    r_idx = np.arange(P * layout.stride).reshape(P, n + 1, m)
+    rr = np.broadcast_to(r_idx[..., None], full.shape)
+    cc = np.broadcast_to(layout.n_state + np.arange(q), full.shape)
+    return [(rr.ravel(), cc.ravel(), full.ravel())]
