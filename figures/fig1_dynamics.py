@@ -61,15 +61,46 @@ def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
     attrs, snaps, hist = read_run(rest) if rest else formation
     hist = {k: hist.get(k, np.full(len(hist["time"]), np.nan)) for k in COLUMNS}
     if times:
-        all_t = np.array([t for t, _, _ in snaps])
-        keep = sorted({int(np.argmin(np.abs(all_t - t))) for t in times} | {len(snaps) - 1})
-        snaps = [snaps[i] for i in keep]
+        snaps = nearest_snapshots(snaps, times)
     settings = json.loads(attrs["settings"])
     sa, _, rs, zs, _ = read_profile(steady)
     slow = slowest_mode(spectrum, float(attrs["delta"]), float(attrs["bo"])) \
         if spectrum else None
     fig = plt.figure(figsize=(9.6, 6.8))
     ax = fig.add_axes([0.02, 0.40, 0.96, 0.55])
+    draw_shapes(ax, snaps, rs, zs)
+    ax.set_title(title(attrs, formation[0] if rest else None, slow), fontsize=8)
+    t = hist["time"]
+    pos = t > 0
+    axes = [fig.add_axes([0.07 + i * 0.245, 0.08, 0.17, 0.24]) for i in range(4)]
+    a0, a1, a2, a3 = axes
+    gap = draw_velocity(a0, a1, t, pos, hist["velocity"], sa["velocity"], slow,
+                        attrs.get("stationary"))
+    if rest:
+        draw_other_run(a0, a1, formation[2], sa["velocity"])
+    a1.set_ylabel("|U / U$_{steady}$ - 1|")
+    draw_neck_and_rate(a2, a3, t, pos, hist, sa, settings)
+    if relative_velocity:
+        draw_relative_velocity(a0, t, pos, gap)
+    a2.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    a2.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    for a in (a1, a2):
+        a.yaxis.set_minor_formatter(NullFormatter())
+    for a in axes:
+        a.set_xlabel("t")
+        a.tick_params(labelsize=7)
+    save(fig, pdf, png)
+
+
+def nearest_snapshots(snaps, times):
+    """The snapshots nearest to ``times``, and the last one, in order of time."""
+    all_t = np.array([t for t, _, _ in snaps])
+    keep = sorted({int(np.argmin(np.abs(all_t - t))) for t in times} | {len(snaps) - 1})
+    return [snaps[i] for i in keep]
+
+
+def draw_shapes(ax, snaps, rs, zs):
+    """The snapshots side by side with their times, then the stationary shape in red."""
     x = 0.0
     for t, r, z in snaps:
         draw_shape(ax, r, z - z[0], x0=x)
@@ -80,40 +111,54 @@ def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
             color="C3")
     ax.set_aspect("equal")
     ax.axis("off")
+
+
+def title(attrs, formation=None, slow=None):
+    """The figure's title: the case and how far the run got; ``formation``: the attributes
+    of the grid run drawn dashed (with --rest); ``slow``: (lambda, tau) of the slowest
+    mode."""
     status = (f"stationary at t = {attrs['final_time']:.4g}" if attrs.get("stationary")
               else f"not yet stationary at t = {attrs['final_time']:.3g}")
-    title = (f"$\\Delta$ = {attrs['delta']:g}, Bo = {attrs['bo']:g}: settling from a prolate "
-             f"spheroid (time in $\\eta R_0^3/\\kappa$; {status})")
-    if rest:
-        title += (f"\nimplicit BDF steps on the collocation panels (dashed: the Fourier-grid "
-                  f"run to t = {formation[0]['final_time']:.3g})")
+    text = (f"$\\Delta$ = {attrs['delta']:g}, Bo = {attrs['bo']:g}: settling from a prolate "
+            f"spheroid (time in $\\eta R_0^3/\\kappa$; {status})")
+    if formation is not None:
+        text += (f"\nimplicit BDF steps on the collocation panels (dashed: the Fourier-grid "
+                 f"run to t = {formation['final_time']:.3g})")
     if slow:
-        title += (f"; slowest mode of the stationary state: $\\lambda$ = {slow[0]:.4g}, "
-                  f"$\\tau$ = {slow[1]:.4g}")
-    ax.set_title(title, fontsize=8)
-    t = hist["time"]
-    pos = t > 0
-    axes = [fig.add_axes([0.07 + i * 0.245, 0.08, 0.17, 0.24]) for i in range(4)]
-    a0, a1, a2, a3 = axes
-    a0.semilogx(t[pos], hist["velocity"][pos], "k", lw=1)
-    a0.axhline(sa["velocity"], color="C3", ls="--", lw=0.8)
+        text += (f"; slowest mode of the stationary state: $\\lambda$ = {slow[0]:.4g}, "
+                 f"$\\tau$ = {slow[1]:.4g}")
+    return text
+
+
+def draw_velocity(a0, a1, t, pos, velocity, steady_velocity, slow, stationary):
+    """U against t (a0) and |U / U_steady - 1| (a1), with the slowest mode's e^(-t/tau)
+    fitted to the late half of a run that reached rest.  Returns |U / U_steady - 1|."""
+    a0.semilogx(t[pos], velocity[pos], "k", lw=1)
+    a0.axhline(steady_velocity, color="C3", ls="--", lw=0.8)
     a0.set_ylabel("U")
-    gap = np.abs(hist["velocity"] / sa["velocity"] - 1.0)
+    gap = np.abs(velocity / steady_velocity - 1.0)
     a1.loglog(t[pos], gap[pos], "k", lw=1)
-    if slow and attrs.get("stationary"):
+    if slow and stationary:
         late = pos & (t > 0.5 * t[-1])
         c = np.exp(np.mean(np.log(gap[late]) + t[late] / slow[1]))
         tt = np.geomspace(max(t[pos][0], 1e-3 * t[-1]), t[-1], 200)
         a1.loglog(tt, c * np.exp(-tt / slow[1]), color="C0", ls=":", lw=1.2,
                   label=f"$e^{{-t/\\tau}}$, $\\tau$ = {slow[1]:.3g}")
         a1.legend(fontsize=6, loc="lower left")
-    if rest:
-        other = formation[2]
-        ok = other["time"] > 0
-        a0.semilogx(other["time"][ok], other["velocity"][ok], color="C1", ls="--", lw=1)
-        a1.loglog(other["time"][ok], np.abs(other["velocity"][ok] / sa["velocity"] - 1.0),
-                  color="C1", ls="--", lw=1)
-    a1.set_ylabel("|U / U$_{steady}$ - 1|")
+    return gap
+
+
+def draw_other_run(a0, a1, other, steady_velocity):
+    """The other discretisation's U and |U / U_steady - 1| (history ``other``), dashed."""
+    ok = other["time"] > 0
+    a0.semilogx(other["time"][ok], other["velocity"][ok], color="C1", ls="--", lw=1)
+    a1.loglog(other["time"][ok], np.abs(other["velocity"][ok] / steady_velocity - 1.0),
+              color="C1", ls="--", lw=1)
+
+
+def draw_neck_and_rate(a2, a3, t, pos, hist, sa, settings):
+    """The neck radius against the stationary tether radius (a2), the shape-change rate
+    against the run's stationarity threshold (a3; ``settings``: the run's)."""
     a2.loglog(t[pos], hist["min_radius"][pos], "k", lw=1)
     if np.isfinite(sa.get("tether_radius", np.nan)):
         a2.axhline(sa["tether_radius"], color="C3", ls="--", lw=0.8)
@@ -122,19 +167,14 @@ def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
         a3.loglog(t[pos], hist["shape_rate"][pos], "k", lw=1)
         a3.axhline(settings["stat_rate"], color="0.5", ls="--", lw=0.8)
         a3.set_ylabel("shape-change rate [1/t]")
-    if relative_velocity:
-        a0.cla()
-        a0.loglog(t[pos], gap[pos], "k", lw=1)
-        a0.axhline(1e-4, color="C3", ls="--", lw=0.8)
-        a0.set_ylabel("|U / U_steady - 1|")
-    a2.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
-    a2.yaxis.set_major_formatter(FormatStrFormatter("%g"))
-    for a in (a1, a2):
-        a.yaxis.set_minor_formatter(NullFormatter())
-    for a in axes:
-        a.set_xlabel("t")
-        a.tick_params(labelsize=7)
-    save(fig, pdf, png)
+
+
+def draw_relative_velocity(a0, t, pos, gap):
+    """a0 redrawn as |U / U_steady - 1| with the 1e-4 level (--relative-velocity)."""
+    a0.cla()
+    a0.loglog(t[pos], gap[pos], "k", lw=1)
+    a0.axhline(1e-4, color="C3", ls="--", lw=0.8)
+    a0.set_ylabel("|U / U_steady - 1|")
 
 
 if __name__ == "__main__":
