@@ -51,7 +51,15 @@ range:
     min_aspect_ratio: 5
     bo_max: 1500
     resolution: 1.0      # the onset Bo is bracketed to this width
-  stall_study: {delta: 0.93, bo: [500, 750, 1000]}
+  stall_study:
+    delta: 0.93
+    bo: [500, 750, 1000]
+    # the chain continued from Bo = 750 across the Bo ~ 900 where the default settings
+    # stall; the probe is also measured at fixed shape and traced with the default settings
+    crossing: [800, 850, 875, 890, 900, 910, 925, 950]
+    probe: 900
+    mesh_tols: [1.0e-10, 1.0e-11, 1.0e-12, 1.0e-13]
+    max_panels: 600
   checks:                # Done-when of the range: every state passes these
     residual: 1.0e-8
     mesh_difference: 1.0e-6

@@ -407,8 +407,8 @@ properties:
         required: [deltas, min_aspect_ratio, bo_max, resolution]
         additionalProperties: false
       stall_study:
-        description: the states studies/stall_diagnosis.py reads (rule stall_diagnosis);
-          each must be a state of the chains
+        description: the states studies/stall_diagnosis.py reads (rule stall_diagnosis;
+          each must be a state of the chains) and the Bond numbers it continues to
         type: object
         properties:
           delta:
@@ -419,7 +419,27 @@ properties:
             type: array
             items: {type: number, minimum: 0}
             minItems: 3
-        required: [delta, bo]
+          crossing:
+            description: Bond numbers, increasing, between the last two of `bo`, to which
+              the study continues the chain from the next-to-last (thin-tether settings)
+              and where it measures the outer map's leading eigenvalue
+            type: array
+            items: {type: number, minimum: 0}
+            minItems: 2
+          probe:
+            description: the one of `crossing` (not the first) also measured at fixed
+              shape, traced with the default settings and solved on every `mesh_tols`
+            $ref: "#/definitions/positive"
+          mesh_tols:
+            description: mesh tolerances on which the probe is solved again
+            type: array
+            items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+            minItems: 1
+          max_panels:
+            description: the most panels of the study's solves
+            type: integer
+            minimum: 1
+        required: [delta, bo, crossing, probe, mesh_tols, max_panels]
         additionalProperties: false
       checks:
         description: what every state of the range is checked against

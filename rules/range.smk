@@ -172,12 +172,17 @@ if RANGE:
             f"{LOGS}/stall_diagnosis.log",
         benchmark:
             f"{RUNTIME}/stall_diagnosis.tsv"
+        params:
+            cases=(f"--crossing {' '.join(str(b) for b in STALL['crossing'])} "
+                   f"--probe {STALL['probe']} "
+                   f"--mesh-tols {' '.join(str(t) for t in STALL['mesh_tols'])} "
+                   f"--max-panels {STALL['max_panels']}"),
         threads: 1
         conda:
             ENV
         shell:
-            "python studies/stall_diagnosis.py --states {input} --out {output.json} "
-            "--md {output.md} 2> {log}"
+            "python studies/stall_diagnosis.py --states {input} {params.cases} "
+            "--out {output.json} --md {output.md} 2> {log}"
 
     rule paper_range:
         """The write-up of the range: what Eqs. (5) and (9) do there, from the outputs."""
