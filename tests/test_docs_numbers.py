@@ -265,6 +265,13 @@ PAGES["docs/cluster.md"] = (
         "6",  # a section of BENCHMARKS.md
     },
 )
+PAGES["docs/conventions.md"] = (
+    docs("conventions.md"),
+    [],
+    {
+        "1", "2", "3", "4", "6", "8",  # exponents and constants of the definitions (6 pi, 8 pi)
+    },
+)
 PAGES["docs/ring_kernel.md"] = (
     docs("ring_kernel.md"),
     [],
@@ -342,3 +349,18 @@ def test_page_quotes_no_unchecked_number(page, names):
 def test_readme_fig1_verdicts_are_the_run_to_rest_and_the_stability_study(names):
     # the README says "passes the stationarity test" and "converged"
     assert names["rest_stationary"] == "yes" and names["rest_relaxation_converged"] == "yes"
+
+
+def test_every_page_is_scanned():
+    """README.md, every page of docs/ and every section of BENCHMARKS.md have a number check
+    (here, in tests/test_docs_pages.py or tests/test_docs.py for BENCHMARKS sections 1-5)."""
+    import test_docs_pages
+
+    pages_checked = set(PAGES) | {f"docs/{name}.md" for name in test_docs_pages.PAGES}
+    docs_pages = {f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md")}
+    assert docs_pages - pages_checked == set()
+    assert "README.md" in pages_checked
+    sections = re.findall(r"^## (\d+)\. ", (ROOT / "BENCHMARKS.md").read_text(), re.M)
+    # sections 1-5 are checked by tests/test_docs.py (up to "## 6. ")
+    assert {s for s in sections if int(s) >= 6} == {
+        k.split()[-1] for k in PAGES if k.startswith("BENCHMARKS.md section")}
