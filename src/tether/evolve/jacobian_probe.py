@@ -161,10 +161,13 @@ class Probe:
         rows = []
         u0 = self.velocity(self.X0)
         for h in ROS_STEPS:
+            # a step too long gives a non-finite shape, which the velocity reports as a
+            # failure (EvolveError): the arithmetic on it on the way is not worth a warning
             try:
-                X1, e = self.ros2(self.X0, h, M, u0)
-                Xa, _ = self.ros2(self.X0, 0.5 * h, M, u0)
-                Xb, _ = self.ros2(Xa, 0.5 * h, M)
+                with np.errstate(invalid="ignore", over="ignore"):
+                    X1, e = self.ros2(self.X0, h, M, u0)
+                    Xa, _ = self.ros2(self.X0, 0.5 * h, M, u0)
+                    Xb, _ = self.ros2(Xa, 0.5 * h, M)
                 rows.append(dict(h=h, estimate=self.normal_max(e),
                                  two_half_steps=self.normal_max(X1 - Xb)))
             except (EvolveError, ValueError, np.linalg.LinAlgError) as exc:
