@@ -337,3 +337,22 @@ def test_newton_krylov_rescue_of_a_stalled_outer_iteration():
     assert rescued.info["residual"] < 10 * normal.info["residual"] + 1e-8
     with pytest.raises(state.ConvergenceError, match="after 3 outer iterations"):
         solve.solve_state(0.93, 304.0, seed=st, settings=replace(short, newton_krylov=False))
+
+
+def test_a_rescue_on_the_last_outer_iteration_ends_in_a_clear_error(bo100, monkeypatch):
+    # max_outer = 1 and the frozen-traction Newton failing once: rescue 1 takes the only
+    # iteration, so no traction change was measured and rescue 2 is no longer allowed
+    newton = problem.ShapeProblem.newton
+    calls = []
+
+    def failing_once(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            raise state.ConvergenceError("shape Newton: forced failure")
+        return newton(self, *args, **kwargs)
+
+    monkeypatch.setattr(problem.ShapeProblem, "newton", failing_once)
+    settings = replace(state.SteadySettings(mesh_tol=1e-8), max_outer=1)
+    with pytest.raises(state.ConvergenceError, match="after 1 outer iterations "
+                       r"\(no traction change since the rescue\)"):
+        solve.solve_state(0.93, 102.0, seed=bo100[0], settings=settings)

@@ -99,6 +99,7 @@ def outer_iteration(mesh, X, t_n, t_tau, delta, bond, settings, record, progress
     # solved for; a frozen Newton that fails is retried by homotopy from it
     frozen = None if anchor is None else (anchor.delta, anchor.bond, anchor.X, anchor.t_n,
                                           anchor.t_tau)
+    dt = np.nan  # no traction change yet (a rescue on the last iteration leaves it so)
     for _ in range(settings.max_outer):
         record.outer_iterations += 1
         t0 = time.perf_counter()
@@ -238,9 +239,11 @@ def _rescue_stall(mesh, X, tvec, dt, delta, bond, settings, record, progress):
     """After ``max_outer`` iterations without convergence (last traction change ``dt``):
     the full problem by Newton-Krylov from the last iterate, or ConvergenceError.  Returns
     what :func:`outer_iteration` returns, with a noise floor of 0."""
+    change = f"last traction change {dt:.2e}" if np.isfinite(dt) else \
+        "no traction change since the rescue"
     message = (f"stationary solver: no convergence at Delta={delta:g}, Bo={bond:g} "
-               f"after {settings.max_outer} outer iterations (last traction change "
-               f"{dt:.2e}); try a closer seed (smaller continuation step)")
+               f"after {settings.max_outer} outer iterations ({change}); try a closer seed "
+               "(smaller continuation step)")
     if not record.may_rescue(settings):
         raise ConvergenceError(message)
     # rescue 2: the fixed point on the traction stalls (on the thinnest tethers the
