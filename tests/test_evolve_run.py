@@ -241,3 +241,13 @@ def test_cli_ros34pw2_resume(tmp_path, capsys):
     b = read_attrs(part)
     assert b["complete"] and b["steps"] == a["steps"]
     assert abs(b["velocity"] / a["velocity"] - 1.0) < 1e-7
+
+
+def test_the_guard_remeshes_the_start_on_the_trials_grid():
+    # at (1.5, 490) from the prolate shape, with the hard-case settings, the third trial's
+    # remeshed grid fires the tail guard while the start's own tail would coarsen it from
+    # N = 96 to 72: the start is remeshed on the trial's N to compare like with like
+    s = EvolveSettings(tol=5e-6, filter_order=16, N_max=704)
+    rec, ev = evolve(1.5, 490.0, "prolate", t_end=2e-4, settings=s, snapshot_times=[])
+    assert rec.complete and ev.state.t == pytest.approx(2e-4, rel=1e-12)
+    assert rec.area_drift < 1e-8 and rec.volume_drift < 1e-8

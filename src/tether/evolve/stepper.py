@@ -65,7 +65,7 @@ axis-crossing meridian, a step below ``dt_min`` or a grid above ``N_max`` stops 
 :class:`~tether.evolve.settings.EvolveError` and a diagnosis.
 """
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -298,8 +298,9 @@ class Evolver:
             tr.remeshed = (r2, z2)
             if len(r2) == N and control.guard_fires(self._tail(B, r2, z2), tail0, s.tail_max):
                 # ... unless remeshing the start itself does that (the first remeshing on a
-                # new N: not the step's doing, and no shorter step would avoid it)
-                r0, z0 = remesh(B, X0[:N], X0[N:], s, tail0)
+                # new N: not the step's doing, and no shorter step would avoid it); the
+                # start is remeshed on the trial's N, which its own tail might change
+                r0, z0 = remesh(B, X0[:N], X0[N:], replace(s, adapt_N=False), tail0)
                 tr.guard = control.guard_fires(self._tail(B, r2, z2),
                                                max(tail0, self._tail(B, r0, z0)), s.tail_max)
         return tr
