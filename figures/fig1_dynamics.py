@@ -16,7 +16,7 @@ to the stationary value |U / U_steady - 1| with the slowest mode of the linearis
 evolution e^(-t / tau) (--spectrum: the stability study's JSON, tether.dynamics.stability),
 the tether radius, and the relative shape-change rate with the stationarity threshold.
 --times shows only the snapshots nearest to these times (and the last one);
---relative-velocity draws only the first two panels' data as |U / U_steady - 1| (the
+--relative-velocity marks the 1e-4 level on |U / U_steady - 1| (the target of the
 long-time comparison of the benchmarks target).
 """
 import argparse
@@ -74,14 +74,14 @@ def main(pdf, png, evolve, steady, rest=None, times=None, spectrum=None,
     pos = t > 0
     axes = [fig.add_axes([0.07 + i * 0.245, 0.08, 0.17, 0.24]) for i in range(4)]
     a0, a1, a2, a3 = axes
-    gap = draw_velocity(a0, a1, t, pos, hist["velocity"], sa["velocity"], slow,
-                        attrs.get("stationary"))
+    draw_velocity(a0, a1, t, pos, hist["velocity"], sa["velocity"], slow,
+                  attrs.get("stationary"))
     if rest:
         draw_other_run(a0, a1, formation[2], sa["velocity"])
     a1.set_ylabel("|U / U$_{steady}$ - 1|")
     draw_neck_and_rate(a2, a3, t, pos, hist, sa, settings)
     if relative_velocity:
-        draw_relative_velocity(a0, t, pos, gap)
+        draw_relative_velocity(a1)
     a2.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
     a2.yaxis.set_major_formatter(FormatStrFormatter("%g"))
     for a in (a1, a2):
@@ -169,12 +169,10 @@ def draw_neck_and_rate(a2, a3, t, pos, hist, sa, settings):
         a3.set_ylabel("shape-change rate [1/t]")
 
 
-def draw_relative_velocity(a0, t, pos, gap):
-    """a0 redrawn as |U / U_steady - 1| with the 1e-4 level (--relative-velocity)."""
-    a0.cla()
-    a0.loglog(t[pos], gap[pos], "k", lw=1)
-    a0.axhline(1e-4, color="C3", ls="--", lw=0.8)
-    a0.set_ylabel("|U / U_steady - 1|")
+def draw_relative_velocity(a1):
+    """The benchmark's target on |U / U_steady - 1| (a1): the 1e-4 level
+    (--relative-velocity)."""
+    a1.axhline(1e-4, color="C3", ls="--", lw=0.8)
 
 
 if __name__ == "__main__":
