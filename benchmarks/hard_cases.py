@@ -1,14 +1,15 @@
 """Hard cases of both solvers as one table (CSV and Markdown), from generated files only.
 
-Usage: python benchmarks/hard_cases.py OUT.csv OUT.md STATIONARY.csv EVOLVE.h5 [REACH.csv ...]
-           [HARD.json ...]
+Usage: python benchmarks/hard_cases.py OUT.csv OUT.md STATIONARY.csv RUNTIME.csv EVOLVE.h5
+           [REACH.csv ...] [HARD.json ...]
 
 Rows: the thinnest tether and the largest aspect ratio of the sweep, the highest Bo reached
 by each reach continuation (and how it ended), the smallest and largest Delta, and the
 time-dependent run of Fig. 1 (stationary or not, conservation, divergence), and the
 time-dependent hard cases (status files of benchmarks/evolve_hard.py: complete, capped by
 the wall-time limit, or failed with the solver's diagnosis).  For each: converged or not,
-residual, conservation errors, time; failures are listed as failures.  Pearls: the largest
+residual, conservation errors, time (of a stationary state: its job's solver seconds,
+runtime/runtime.csv); failures are listed as failures.  Pearls: the largest
 number of necks (prominent interior minima of r(s)) in any snapshot of a time-dependent run.
 """
 import json
@@ -56,10 +57,11 @@ def evolve_row(label, path, extra_note=""):
                          f"max necks in snapshots {necks}" + (" (pearls)" if necks >= 2 else ""))
 
 
-def main(out_csv, out_md, table, evolve, *more):
+def main(out_csv, out_md, table, runtime, evolve, *more):
     reach = [p for p in more if p.endswith(".csv")]
     hard = [p for p in more if p.endswith(".json")]
     st = pd.read_csv(table)
+    solver_seconds = pd.read_csv(runtime).set_index(["delta", "bo"]).solver_seconds
     rows = []
 
     def from_state(label, r):
@@ -67,7 +69,7 @@ def main(out_csv, out_md, table, evolve, *more):
                          tether_radius=r.tether_radius, aspect_ratio=r.aspect_ratio,
                          residual=r.residual, force_balance_error=r.force_balance_error,
                          area_rel_error=r.area_rel_error, volume_rel_error=r.volume_rel_error,
-                         seconds=r.continuation_seconds, note=""))
+                         seconds=solver_seconds[(r.delta, r.bo)], note=""))
 
     tet = st[st.has_tether.astype(bool)]
     from_state("thinnest tether of the sweep", tet.loc[tet.tether_radius.idxmin()])

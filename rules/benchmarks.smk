@@ -288,6 +288,7 @@ rule hard_cases:
     """One table of the hard cases of both solvers, failures included."""
     input:
         table=f"{OUT}/tables/stationary.csv",
+        runtime=f"{RUNTIME}/runtime.csv",
         evolve=f"{OUT}/evolve/fig1.h5",
         reach=[f"{OUT}/reach/d{spell(d)}.csv" for d in REACH["deltas"]],
         evolve_hard=expand(f"{OUT}/evolve/hard/{{case}}.json", case=EVOLVE_HARD_CASES),
@@ -300,7 +301,7 @@ rule hard_cases:
         ENV
     shell:
         "python benchmarks/hard_cases.py {output.csv} {output.md} {input.table} "
-        "{input.evolve} {input.reach} {input.evolve_hard} 2> {log}"
+        "{input.runtime} {input.evolve} {input.reach} {input.evolve_hard} 2> {log}"
 
 
 rule benchmark_table:
