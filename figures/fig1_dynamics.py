@@ -132,7 +132,7 @@ def title(attrs, formation=None, slow=None):
 
 def draw_velocity(a0, a1, t, pos, velocity, steady_velocity, slow, stationary):
     """U against t (a0) and |U / U_steady - 1| (a1), with the slowest mode's e^(-t/tau)
-    fitted to the late half of a run that reached rest.  Returns |U / U_steady - 1|."""
+    fitted to the late half of a run that reached rest."""
     a0.semilogx(t[pos], velocity[pos], "k", lw=1)
     a0.axhline(steady_velocity, color="C3", ls="--", lw=0.8)
     a0.set_ylabel("U")
@@ -145,7 +145,6 @@ def draw_velocity(a0, a1, t, pos, velocity, steady_velocity, slow, stationary):
         a1.loglog(tt, c * np.exp(-tt / slow[1]), color="C0", ls=":", lw=1.2,
                   label=f"$e^{{-t/\\tau}}$, $\\tau$ = {slow[1]:.3g}")
         a1.legend(fontsize=6, loc="lower left")
-    return gap
 
 
 def draw_other_run(a0, a1, other, steady_velocity):

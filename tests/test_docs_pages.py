@@ -10,6 +10,7 @@ import re
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from doc_numbers import NUMBER, unchecked_numbers
 from workflow_helpers import ROOT
@@ -157,15 +158,6 @@ LAMBDA_SETTINGS = {
 }
 
 
-def test_lambda_page_quotes_its_files():
-    missing = missing_phrases(page("lambda"), lambda_phrases())
-    assert not missing, missing
-
-
-def test_lambda_page_quotes_only_settings_and_checked_numbers():
-    assert unchecked("lambda", lambda_phrases(), LAMBDA_SETTINGS) == set()
-
-
 # ------------------------------------------------------------------ docs/measurements.md
 
 def measurement_phrases():
@@ -229,15 +221,6 @@ MEASUREMENT_SETTINGS = {
     # cases: a, alpha, R2, eps_rel, the tube lengths, the sampling grids
     "1e-1", "1e-4", "0.5",  # the pole panel sizes h, the 2 x 0.5 spheroid
 }
-
-
-def test_measurements_page_quotes_its_files():
-    missing = missing_phrases(page("measurements"), measurement_phrases())
-    assert not missing, missing
-
-
-def test_measurements_page_quotes_only_settings_and_checked_numbers():
-    assert unchecked("measurements", measurement_phrases(), MEASUREMENT_SETTINGS) == set()
 
 
 # ------------------------------------------------------------------ docs/theory.md
@@ -313,15 +296,6 @@ THEORY_SETTINGS = {
 }
 
 
-def test_theory_page_quotes_its_files():
-    missing = missing_phrases(page("theory"), theory_phrases())
-    assert not missing, missing
-
-
-def test_theory_page_quotes_only_settings_and_checked_numbers():
-    assert unchecked("theory", theory_phrases(), THEORY_SETTINGS) == set()
-
-
 # ------------------------------------------------------------------ docs/experiments.md
 
 def experiment_phrases():
@@ -367,10 +341,21 @@ EXPERIMENT_SETTINGS = {
 }
 
 
-def test_experiments_page_quotes_its_files():
-    missing = missing_phrases(page("experiments"), experiment_phrases())
+#: each page's phrases (built from the committed files) and its settings
+CHECKS = {"lambda": (lambda_phrases, LAMBDA_SETTINGS),
+          "experiments": (experiment_phrases, EXPERIMENT_SETTINGS),
+          "measurements": (measurement_phrases, MEASUREMENT_SETTINGS),
+          "theory": (theory_phrases, THEORY_SETTINGS)}
+
+
+@pytest.mark.parametrize("name", PAGES)
+def test_page_quotes_its_files(name):
+    phrases, _ = CHECKS[name]
+    missing = missing_phrases(page(name), phrases())
     assert not missing, missing
 
 
-def test_experiments_page_quotes_only_settings_and_checked_numbers():
-    assert unchecked("experiments", experiment_phrases(), EXPERIMENT_SETTINGS) == set()
+@pytest.mark.parametrize("name", PAGES)
+def test_page_quotes_only_settings_and_checked_numbers(name):
+    phrases, settings = CHECKS[name]
+    assert unchecked(name, phrases(), settings) == set()
